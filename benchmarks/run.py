@@ -128,16 +128,9 @@ def bench_mileage() -> list[dict]:
     import tempfile
 
     from railwear.io.case import Case
-    from railwear.mileage.prediction import MileagePrediction
 
-    case = Case.load("default")
-    line = case.line()
-    w = case.settings["wear"]
     with tempfile.TemporaryDirectory() as folder:
-        result = MileagePrediction(vehicle=case.vehicle(), pair=case.pair(), line=line,
-                                   irregularity=case.irregularity(line.length + 200.0), wear_law=case.wear_law(),
-                                   wear_step=w["wear_step_mm"] * 1e-3, limits=case.limits(),
-                                   max_stages=w["max_stages"], folder=folder).run()
+        result = Case.load("default").mileage_prediction(folder=folder).run()
     stages = max(1, len(result.timing))
     split = {k: sum(t[k] for t in result.timing) / stages for k in result.timing[0]}
     out = [{"name": f"mileage prediction, default case ({stages} stages, {result.message})",
@@ -149,16 +142,64 @@ def bench_mileage() -> list[dict]:
     return out
 
 
-BENCHMARKS = (bench_table_build, bench_lookup, bench_real_time_factor, bench_distance_scaling, bench_mileage)
+def bench_optimization() -> list[dict]:
+    """One gradient (its two differences as one batch) and the whole default optimisation (the method's
+    path; the map excluded) on 1 and 2 local worker processes and on a local Dask cluster of 2 workers.
+    Every run starts with an empty cache and fresh worker processes (their start-up, imports and the
+    loading of the compiled kernels are counted, as a user meets them)."""
+    import tempfile
+
+    from railwear.io.case import Case
+    from railwear.optimize.study import StiffnessOptimization, design_variables, evaluate_design, input_key
+    from railwear.parallel import DaskExecutor, LocalExecutor
+
+    case = Case.load("default")
+    variables = design_variables(case)
+    step = case.settings["optimize"]["fd_step"]
+    tasks = []
+    for i in range(len(variables)):
+        values = {v.path: v.start + (step * (v.upper - v.lower) if j == i else 0.0) for j, v in enumerate(variables)}
+        tasks.append({"settings": case.settings, "folder": str(case.folder), "values": values,
+                      "key": input_key(case.with_values(values))})
+    executors = (("1 local worker", lambda: LocalExecutor(1)), ("2 local workers", lambda: LocalExecutor(2)),
+                 ("local Dask cluster, 2 workers", lambda: DaskExecutor(local_workers=2)))
+    gradient, whole, out = {}, {}, []
+    for name, make in executors:
+        with make() as executor:
+            start = time.perf_counter()
+            executor.map(evaluate_design, tasks)
+            gradient[name] = time.perf_counter() - start
+            with tempfile.TemporaryDirectory() as folder:
+                result = StiffnessOptimization(case, executor=executor, folder=folder, map_points=0).run()
+            whole[name] = result.wall_time
+        out.append({"name": f"one gradient ({len(tasks)} mileage evaluations), {name}",
+                    "value": round(gradient[name], 1), "unit": "s", "target": None, "ok": True})
+        out.append({"name": f"whole default optimisation ({len(result.evaluations)} evaluations, map excluded), "
+                            f"{name}", "value": round(whole[name], 1), "unit": "s", "target": None, "ok": True})
+    efficiency = whole["1 local worker"] / (2 * whole["2 local workers"])
+    out.append({"name": "parallel efficiency of the optimisation, 2 local workers", "value": round(efficiency, 3),
+                "unit": "-", "target": None, "ok": True})
+    overhead = whole["local Dask cluster, 2 workers"] / whole["2 local workers"] - 1
+    out.append({"name": "overhead of a local Dask cluster against 2 local workers", "value": round(overhead, 3),
+                "unit": "-", "target": None, "ok": True})
+    return out
+
+
+BENCHMARKS = (bench_table_build, bench_lookup, bench_real_time_factor, bench_distance_scaling, bench_mileage,
+              bench_optimization)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="bench-results.json", help="JSON file to write")
+    parser.add_argument("--only", nargs="+", metavar="NAME", choices=[b.__name__ for b in BENCHMARKS],
+                        help="run only these benchmarks (function names)")
     args = parser.parse_args(argv)
     numba.set_num_threads(1)
     results = []
     for bench in BENCHMARKS:
+        if args.only and bench.__name__ not in args.only:
+            continue
         produced = bench()
         results.extend(produced if isinstance(produced, list) else [produced])
     width = max(len(r["name"]) for r in results)

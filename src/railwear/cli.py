@@ -313,11 +313,8 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from railwear.io.case import Case
-    from railwear.mileage.prediction import MileagePrediction
 
     case = Case.load(case_file, overrides)
-    line = case.line()
-    w = case.settings["wear"]
     folder = Path(out_dir)
     _write_resolved(case, folder)
     with Progress(TextColumn("[bold]mileage[/] {task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f} %"),
@@ -328,12 +325,7 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
             bar.update(task, completed=min(fraction, 1.0),
                        description=f"stage {stage}: {fraction * 100:.0f} % of the nearest wear limit")
 
-        prediction = MileagePrediction(vehicle=case.vehicle(), pair=case.pair(), line=line,
-                                       irregularity=case.irregularity(line.length + 200.0), wear_law=case.wear_law(),
-                                       wear_step=w["wear_step_mm"] * 1e-3, bin_width=w["bin_width_mm"] * 1e-3,
-                                       limits=case.limits(), max_stages=w["max_stages"], workers=workers,
-                                       folder=folder, progress=progress)
-        result = prediction.run()
+        result = case.mileage_prediction(workers=workers, folder=folder, progress=progress).run()
     files = result.save(folder)
     summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files])
     if as_json:
@@ -342,6 +334,67 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
         Console().print(f"{result.message}; {summary['stages']} stages in {summary['wall_time_s']} s; "
                         f"results in {folder}", highlight=False)
     return 0 if result.success else 1
+
+
+# --------------------------------------------------------------------------- optimize
+
+def _executor_options(f):
+    f = click.option("--dask-local", type=int, default=None, metavar="N",
+                     help="Start a local Dask cluster of N worker processes and run there.")(f)
+    f = click.option("--scheduler", default=None, metavar="ADDRESS",
+                     help="Run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786).")(f)
+    f = click.option("--workers", type=int, default=None, help="Local worker processes (default: all cores).")(f)
+    return f
+
+
+@cli.command()
+@click.argument("case_file")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/optimize", show_default=True,
+              help="Results folder; its evaluations/ subfolder is the checkpoint and cache (a run started "
+                   "again there resumes).")
+@click.option("--cache", "cache_dir", type=click.Path(file_okay=False), default=None,
+              help="Evaluation cache shared between studies (default: OUT/evaluations).")
+@click.option("--map-points", type=int, default=None, help="Grid points per variable of the mileage map "
+                                                             "(default [optimize] map_points; 0: no map).")
+@_executor_options
+@_case_options
+def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask_local, as_json, overrides):
+    """Axlebox-guidance stiffnesses of maximum mileage by the method of gradients, with running stability."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from railwear.io.case import Case
+    from railwear.optimize.study import StiffnessOptimization
+    from railwear.parallel import make_executor
+
+    case = Case.load(case_file, overrides)
+    folder = Path(out_dir)
+    _write_resolved(case, folder)
+    executor = make_executor(workers, scheduler, dask_local)
+    try:
+        with Progress(TextColumn("[bold]optimize[/] {task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=console, transient=not sys.stderr.isatty()) as bar:
+            task = bar.add_task(f"on {executor.name} ...", total=None)
+
+            def progress(done, expected, message):
+                bar.update(task, completed=done, total=max(expected, done), description=message)
+
+            result = StiffnessOptimization(case, executor=executor, folder=folder, cache=cache_dir,
+                                           progress=progress, map_points=map_points).run()
+    finally:
+        executor.close()
+    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in result.files])
+    if as_json:
+        _print_json(summary)
+    else:
+        start, best = summary["start"], summary["optimum"]
+        names = [v.short_name for v in result.variables]
+        Console().print(
+            "start " + ", ".join(f"{n} = {start[n]:g}" for n in names) + f": {start['mileage_km']:.0f} km; optimum "
+            + ", ".join(f"{n} = {best[n]:g}" for n in names) + f": {best['mileage_km']:.0f} km "
+            f"(critical speed {best['critical_speed_kmh']} km/h); gain {summary['gain']:.2f} after "
+            f"{summary['evaluations']} evaluations ({summary['stopped_because']}); {summary['wall_time_s']} s; "
+            f"report in {folder}", highlight=False)
+    return 0
 
 
 # --------------------------------------------------------------------------- demo
@@ -353,16 +406,17 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
 @click.option("--contact-only", is_flag=True, help="Only the contact study (seconds instead of minutes).")
 @click.pass_context
 def demo(ctx, out_dir, as_json, contact_only):
-    """Run the packaged default case: the contact study of S1002 on 54E1 1:40, then the mileage prediction
-    of the default vehicle on the default 30 km line (about 2 minutes on two cores)."""
+    """Run the packaged default case: the contact study of S1002 on 54E1 1:40, then the optimisation of the
+    axlebox-guidance stiffnesses for maximum mileage on the default 30 km line, with its mileage map
+    (about 10 minutes on two cores)."""
     from railwear.contact.study import default_pair
 
     folder = Path(out_dir)
     _run_contact_study(default_pair(), folder / "contact", as_json and contact_only)
     if contact_only:
         return 0
-    return ctx.invoke(mileage, case_file="default", out_dir=str(folder / "mileage"), workers=None,
-                      as_json=as_json, overrides=())
+    return ctx.invoke(optimize, case_file="default", out_dir=str(folder / "optimize"), cache_dir=None,
+                      map_points=None, workers=None, scheduler=None, dask_local=None, as_json=as_json, overrides=())
 
 
 def main(argv=None) -> int:

@@ -335,3 +335,20 @@ def test_straight_line_helper():
     line = straight_line(250.0, 30.0)
     assert line.length == 250.0 and len(line.sections) == 1
     assert np.all(line.curvature(np.linspace(0, 250, 11)) == 0)
+
+
+def test_condensed_line_cuts_straights_and_curves_and_weights_them_by_length():
+    from railwear import data
+
+    line = Line.from_csv(data.path("lines/default_line.csv"))
+    short, weights = line.condensed(200.0)
+    for original, cut, weight in zip(line.sections, short.sections, weights):
+        if original.kind == "transition" or original.length <= 200.0:
+            assert cut == original and weight == 1.0  # transitions keep their ramps
+        else:
+            assert cut.length == 200.0 and cut.radius == original.radius and cut.cant == original.cant
+            assert weight == original.length / 200.0
+    # the weighted simulated length is the whole line: distance per pass is preserved
+    assert float(np.sum(weights * [s.length for s in short.sections])) == pytest.approx(line.length, rel=1e-12)
+    with pytest.raises(ConfigError, match="max_section_length=50.0 m must be >= 100 m"):
+        line.condensed(50.0)

@@ -86,6 +86,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "bin_width_mm": Field(float, "mm", 1.0, "width of the profile bins", 0.01, 5.0),
         "wear_step_mm": Field(float, "mm", 0.5, "largest removal depth on any wheel per stage", 0.01, 5.0),
         "max_stages": Field(int, "-", 40, "most stages before giving up", 1, 500),
+        "section_length_max_m": Field(float, "m", None, "simulate at most this length of every straight and "
+                                      "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
     },
     "limits": {
         "radial_tread_wear_mm": Field(float, "mm", 5.0, "radial tread wear limit (the seed: 5 mm)", 0.1, 50.0),
@@ -99,6 +101,34 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "speed_step_kmh": Field(float, "km/h", 10.0, "speed step of the scan", 0.1, 100.0),
         "amplitude_mm": Field(float, "mm", 3.0, "lateral amplitude of the secant linearisation", 0.01, 10.0),
         "kick_check": Field(bool, "-", True, "non-linear kick runs below and above the critical speed"),
+    },
+    "optimize": {
+        "variables": Field(list, "-", ["vehicle.primary_longitudinal_stiffness_kN_per_mm",
+                                       "vehicle.primary_lateral_stiffness_kN_per_mm"],
+                           "design variables: numeric case keys section.key, in the key's unit"),
+        "lower": Field(list, "key unit", [1.0, 1.0], "lower bound of each design variable"),
+        "upper": Field(list, "key unit", [10.0, 10.0], "upper bound of each design variable"),
+        "start": Field(list, "key unit", [4.0, 4.0], "starting design"),
+        "fd_step": Field(float, "-", 0.05, "forward-difference step, fraction of each variable's range", 1e-6, 0.5),
+        "initial_step": Field(float, "-", 0.25, "first step length, fraction of the ranges (normalised space)",
+                              1e-4, 1.0),
+        "min_step": Field(float, "-", 0.05, "stop when the step length falls below this fraction", 1e-7, 0.5),
+        "max_step": Field(float, "-", 0.5, "largest step length, fraction of the ranges", 1e-4, 1.0),
+        "noise_level": Field(float, "-", 0.1, "relative mileage changes up to this are noise: no gradient, "
+                             "no accepted step (about twice the measured scatter)", 0.0, 1.0),
+        "max_iterations": Field(int, "-", 8, "most gradient iterations", 1, 200),
+        "max_evaluations": Field(int, "-", 40, "most mileage evaluations of the optimisation (map excluded)",
+                                 1, 10000),
+        "stability_margin": Field(float, "-", 1.1, "critical speed / line's maximum speed must be at least this "
+                                  "(EN 14363 tests stability at 1.1 x the permissible speed)", 1.0, 5.0),
+        "map_points": Field(int, "-", 4, "grid points per design variable of the mileage map (0: no map)", 0, 25),
+        "wear_step_mm": Field(float, "mm", 1.0, "wear step of the evaluations (the mileage command: [wear])",
+                              0.01, 5.0),
+        "section_length_max_m": Field(float, "m", 200.0, "evaluations simulate at most this length of each "
+                                      "straight and curve, weighted by length", 100.0, 1e5),
+        "table_y_step_mm": Field(float, "mm", 0.2, "lateral step of the evaluations' contact tables", 0.01, 1.0),
+        "table_psi_step_mrad": Field(float, "mrad", 10.0, "yaw step of the evaluations' contact tables",
+                                     0.5, 30.0),
     },
 }
 
@@ -156,6 +186,24 @@ def validate(raw: dict, where: str = "case") -> dict:
     if problems:
         raise ConfigError(f"{where}: {len(problems)} problem(s):\n  - " + "\n  - ".join(problems))
     return resolved
+
+
+def _split_path(path: str) -> tuple[str, str]:
+    """``"section.key"`` -> (section, key), with a "did you mean" for unknown ones."""
+    parts = str(path).split(".")
+    if len(parts) != 2:
+        raise ConfigError(f"{path!r}: a case key path is section.key, e.g. vehicle.primary_lateral_stiffness_kN_per_mm")
+    section, key = parts
+    if section not in SCHEMA:
+        close = get_close_matches(section, list(SCHEMA), n=1)
+        raise ConfigError(f"{path!r}: unknown section {section!r}" + (f"; did you mean {close[0]!r}?" if close else
+                                                                      f"; allowed: {', '.join(SCHEMA)}"))
+    if key not in SCHEMA[section]:
+        keys = list(SCHEMA[section])
+        close = get_close_matches(key, keys, n=1)
+        raise ConfigError(f"{path!r}: unknown key {key!r} in [{section}]" + (f"; did you mean {close[0]!r}?" if close
+                                                                             else f"; allowed: {', '.join(keys)}"))
+    return section, key
 
 
 def _set_override(raw: dict, assignment: str):
@@ -278,6 +326,37 @@ class Case:
         lim = self.settings["limits"]
         return WearLimits(lim["radial_tread_wear_mm"] * 1e-3, lim["flange_thickness_min_mm"] * 1e-3,
                           lim["flange_height_max_mm"] * 1e-3, lim["qr_min_mm"] * 1e-3)
+
+    def with_values(self, values: dict) -> "Case":
+        """A copy with ``{"section.key": value}`` set, each checked against the schema (type, bounds)."""
+        settings = copy.deepcopy(self.settings)
+        problems: list[str] = []
+        for path, value in values.items():
+            section, key = _split_path(path)
+            settings[section][key] = _check_type(section, key, value, SCHEMA[section][key], problems)
+        if problems:
+            raise ConfigError("; ".join(problems))
+        return Case(settings, self.folder, self.path)
+
+    def mileage_prediction(self, *, fidelity: str = "wear", workers=None, folder=None, progress=None):
+        """The case's `MileagePrediction`; ``fidelity="optimize"`` takes the wear step, the section length
+        and the table grid of [optimize] (the cheaper evaluations of the optimisation)."""
+        from railwear.mileage.prediction import MileagePrediction
+
+        w, o = self.settings["wear"], self.settings["optimize"]
+        line = self.line()
+        if fidelity == "optimize":
+            extra = {"wear_step": o["wear_step_mm"] * 1e-3, "section_length_max": o["section_length_max_m"],
+                     "table_y_step": o["table_y_step_mm"] * 1e-3, "table_psi_step": o["table_psi_step_mrad"] * 1e-3}
+        elif fidelity == "wear":
+            extra = {"wear_step": w["wear_step_mm"] * 1e-3, "section_length_max": w["section_length_max_m"]}
+        else:
+            raise ConfigError(f"fidelity={fidelity!r} is not allowed; use 'wear' or 'optimize'")
+        return MileagePrediction(vehicle=self.vehicle(), pair=self.pair(), line=line,
+                                 irregularity=self.irregularity(line.length + 200.0), wear_law=self.wear_law(),
+                                 bin_width=w["bin_width_mm"] * 1e-3, limits=self.limits(),
+                                 max_stages=w["max_stages"], workers=workers, folder=folder, progress=progress,
+                                 **extra)
 
     def resolved_toml(self) -> str:
         """The resolved case as TOML text (re-runnable as it is)."""

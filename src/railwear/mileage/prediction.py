@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from railwear.contact.geometry import WheelRailPair
-from railwear.contact.table import ContactTable
+from railwear.contact.table import DEFAULT_PSI_STEP, DEFAULT_Y_STEP, ContactTable
 from railwear.dynamics import _kernels as K
 from railwear.dynamics.equations import pack
 from railwear.dynamics.simulation import geometric_initial_state, sample_irregularity, sample_line, stable_step
@@ -59,6 +59,10 @@ WHEEL_NAMES = tuple(f"wheelset {w + 1} {side}" for w in range(4) for side in ("r
 WEAR_SAMPLING = 5e-3
 #: Distance a chunk's simulation starts before the chunk, so that its start transient is not counted [m].
 LEAD_IN = 50.0
+#: Chunks per pass of the line. Fixed, not the number of workers: each chunk's lead-in changes the result
+#: at round-off level and the wear loop amplifies that, so the same inputs must give the same chunks on
+#: any executor (two workers run them in parallel, one runs them in turn).
+DEFAULT_CHUNKS = 2
 
 
 # --------------------------------------------------------------------------- one pass (worker side)
@@ -90,8 +94,8 @@ def _run_chunk(task: dict) -> dict:
 
 
 def _build_table(args) -> ContactTable:
-    pair, = args
-    return ContactTable.build(pair, support="tread")
+    pair, y_step, psi_step = args
+    return ContactTable.build(pair, y_step=y_step, psi_step=psi_step, support="tread")
 
 
 # --------------------------------------------------------------------------- result
@@ -215,6 +219,14 @@ class MileagePrediction:
         Results folder for checkpoints (resume) and results.
     progress : callable, optional
         Called as progress(stage, fraction_of_limit, message) after every stage.
+    chunks : int, optional
+        Pieces the line is cut into for the parallel pass (default `DEFAULT_CHUNKS`, whatever the
+        workers, so that the result does not depend on them).
+    section_length_max : float, optional
+        Simulate at most this length [m] of every straight and curve and weight its wear by length
+        (`railwear.track.line.Line.condensed`); None (default) simulates the whole line.
+    table_y_step, table_psi_step : float
+        Grid steps of the stage's contact tables [m], [rad] (defaults of `ContactTable.build`).
     """
 
     vehicle: Vehicle | None = None
@@ -230,6 +242,9 @@ class MileagePrediction:
     folder: str | Path | None = None
     progress: object = None
     chunks: int | None = None
+    section_length_max: float | None = None
+    table_y_step: float = DEFAULT_Y_STEP
+    table_psi_step: float = DEFAULT_PSI_STEP
 
     def _inputs(self):
         vehicle = self.vehicle or manchester_benchmark_vehicle1()
@@ -255,6 +270,8 @@ class MileagePrediction:
         text = json.dumps({"pair": self.pair.describe(), "line": [list(map(str, s)) for s in self.line.spans()],
                            "vehicle": repr(vehicle), "law": repr(law), "step": self.wear_step, "bins": self.bin_width,
                            "limits": repr(self.limits),
+                           "chunks": self.chunks or DEFAULT_CHUNKS, "section_length_max": self.section_length_max,
+                           "table": [self.table_y_step, self.table_psi_step],
                            "irregularity": None if self.irregularity is None else
                            hashlib.sha1(np.asarray(self.irregularity.y_right).tobytes()).hexdigest()},
                           sort_keys=True, default=str)
@@ -266,10 +283,10 @@ class MileagePrediction:
                               p.track_gauge, p.flange_back_spacing, p.wheel_radius_right, p.wheel_radius_left,
                               p.rail_placement, p.flange_split_right, p.flange_split_left) for w in range(4)]
 
-    def _chunks(self, executor_workers: int):
-        spans = list(self.line.spans())
-        n = self.chunks or max(1, executor_workers)
-        targets = np.linspace(0, self.line.length, n + 1)
+    def _chunks(self, line):
+        spans = list(line.spans())
+        n = self.chunks or DEFAULT_CHUNKS
+        targets = np.linspace(0, line.length, n + 1)
         ends = sorted({min(spans, key=lambda sp: abs(sp.end - t)).end for t in targets[1:]})
         starts = [0.0] + ends[:-1]
         return list(zip(starts, ends))
@@ -287,7 +304,11 @@ class MileagePrediction:
         lo = min(self.pair.wheel_right.y_range[0], self.pair.wheel_left.y_range[0])
         hi = max(self.pair.wheel_right.y_range[1], self.pair.wheel_left.y_range[1])
         bins = Bins.covering(lo, hi, self.bin_width)
-        spans = list(self.line.spans())
+        if self.section_length_max is None:
+            line, weights = self.line, np.ones(len(self.line.sections))
+        else:
+            line, weights = self.line.condensed(self.section_length_max)
+        spans = list(line.spans())
         bounds = np.array([sp.start for sp in spans] + [spans[-1].end])
         names = [sp.section.label for sp in spans]
         reference = [self.pair.wheel_right, self.pair.wheel_left] * 4
@@ -302,21 +323,22 @@ class MileagePrediction:
             stage_distance, profiles, wear_list, passes, measures, timing, mass_errors = resumed
             wheels = profiles[-1]
         reach = vehicle.bogie_semi_spacing + vehicle.wheelbase_semi
-        chunks = self._chunks(executor.workers)
+        chunks = self._chunks(line)
         result_limit = None
         for stage in range(len(profiles) - 1, self.max_stages):
             t0 = time.perf_counter()
-            tables = executor.map(_build_table, [(p,) for p in self._pairs(wheels)])
+            tables = executor.map(_build_table, [(p, self.table_y_step, self.table_psi_step)
+                                                 for p in self._pairs(wheels)])
             t1 = time.perf_counter()
             # one packed model for the whole line (tables' patch data computed once), shared by the chunks
-            first, last = -reach - LEAD_IN - 2.0, self.line.length + reach + 2.0
-            model = pack(vehicle, tables, sample_line(self.line, first - reach, last + reach),
+            first, last = -reach - LEAD_IN - 2.0, line.length + reach + 2.0
+            model = pack(vehicle, tables, sample_line(line, first - reach, last + reach),
                          sample_irregularity(self.irregularity, first, last))
             tasks = []
             for index, (a, b) in enumerate(chunks):
                 sim_start, sim_end = a - reach - LEAD_IN, b + reach + 1.0
-                speed = float(self.line.speed(np.clip(a, 0, self.line.length)))
-                x0 = geometric_initial_state(vehicle, self.line, sim_start)
+                speed = float(line.speed(np.clip(a, 0, line.length)))
+                x0 = geometric_initial_state(vehicle, line, sim_start)
                 tasks.append({"model": model, "x0": x0, "s_end": sim_end, "step": stable_step(model, speed),
                               "speed": speed, "section_bounds": bounds, "n_bins": bins.count, "bin_y0": bins.y0,
                               "bin_width": bins.width, "acc_start": a, "acc_end": b, "law_id": law.kernel_id,
@@ -328,7 +350,8 @@ class MileagePrediction:
                                     f"at s = {bad[0]['last_s']:.1f} m (status {bad[0]['status']}: "
                                     "derailment or divergence); the profiles may have worn beyond what the "
                                     "contact model covers")
-            wear = sum(o["wear"] for o in outputs)
+            # sections simulated shorter than they are stand for their whole length
+            wear = sum(o["wear"] for o in outputs) * weights[:, None, None]
             t2 = time.perf_counter()
             # one pass -> wear step
             per_wheel = wear.sum(axis=0)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import KW_ONLY, dataclass, field
+from dataclasses import KW_ONLY, dataclass, field, replace
 from pathlib import Path
 from typing import NamedTuple
 
@@ -561,6 +561,35 @@ class Line:
         line_name = name or meta.get("name") or path.stem
         source = meta.get("source") or str(path)
         return _line_from_rows(rows, labels, name=line_name, source=source, where=str(path))
+
+    def condensed(self, max_section_length: float) -> tuple["Line", np.ndarray]:
+        """A shorter line that stands for this one, and the weight of each of its sections [-].
+
+        Every straight and circular curve longer than ``max_section_length`` [m] is cut to that length;
+        transitions are kept whole (their ramps set the curve-entry transients). The weight of a section
+        is its original length over its simulated length, so that wear summed section by section with
+        these weights estimates the wear of the whole line: the wear rate in the body of a straight or a
+        curve is stationary once the entry transient has decayed (some tens of metres for a 19 m
+        vehicle), and what a shorter stretch loses is only the averaging over irregularity wavelengths.
+        Used by the optimisation, where every mileage evaluation runs the line ~15 times.
+
+        Raises
+        ------
+        ConfigError
+            ``max_section_length`` is not a finite number of at least 100 m (shorter stretches would be
+            dominated by the entry transient).
+        """
+        limit = finite_number(max_section_length, "max_section_length")
+        if limit < 100.0:
+            raise ConfigError(f"max_section_length={limit!r} m must be >= 100 m: a shorter stretch of a "
+                              "curve or straight is dominated by its entry transient")
+        sections = [sec if sec.kind == "transition" or sec.length <= limit else replace(sec, length=limit)
+                    for sec in self.sections]
+        weights = self._lengths / np.array([sec.length for sec in sections])
+        line = Line(f"{self.name} (sections cut to {limit:g} m)",
+                    f"{self.source}; straights and curves cut to {limit:g} m, weighted by length",
+                    sections)
+        return line, weights
 
     def to_records(self) -> list[dict]:
         """The sections as mappings with the keys of `CSV_COLUMNS` (the inverse of `from_records`)."""

@@ -1,0 +1,395 @@
+"""`StiffnessOptimization`: the design of maximum mileage on a case's line, with running stability.
+
+One evaluation of a design (`evaluate_design`, run in a worker):
+
+1. the case with the design's values set (any numeric case key, e.g. the axlebox-guidance stiffnesses
+   ``vehicle.primary_longitudinal_stiffness_kN_per_mm``);
+2. running stability: the critical speed of the linearised vehicle on straight track
+   (railwear.dynamics.stability); the design is feasible if the critical speed is at least
+   ``stability_margin`` times the line's highest speed (default 1.1: EN 14363:2016 tests running
+   stability up to 1.1 times the permissible speed), or if no mode becomes unstable in the scanned range;
+3. the mileage (railwear.mileage.prediction) with the optimisation's fidelity: wear step, section length
+   and table grid of [optimize] (cheaper than the mileage command's; docs/optimize.md compares them).
+   The irregularity realisation is the case's, the same for every design (common random numbers), and
+   the mileage is interpolated at the limit crossing, so that the objective is smooth in the design.
+
+The objective of the method of gradients (railwear.optimize.gradient) is ln(mileage): its gradient is the
+relative change of mileage, the same scale at 40 000 km and at 500 000 km. Every evaluation is stored in
+the cache folder under a key hashed from the resolved inputs (settings with the contents of the files
+they name, fidelity, railwear version): a study started again resumes without repeating finished
+evaluations, and a design already computed (the start is also a point of the map) is not computed again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from railwear import __version__
+from railwear.errors import ConfigError, RailwearError
+from railwear.io.case import FILE_KEYS, SCHEMA, Case, _split_path
+from railwear.optimize.gradient import check_bounds, maximize
+
+#: Short names of the seed's two design variables in summaries.
+SHORT_NAMES = {"vehicle.primary_longitudinal_stiffness_kN_per_mm": "s_x_kN_per_mm",
+               "vehicle.primary_lateral_stiffness_kN_per_mm": "s_y_kN_per_mm"}
+
+
+#: The [optimize] keys that change an evaluation (the others steer the method, not the mileage).
+EVALUATION_KEYS = ("stability_margin", "wear_step_mm", "section_length_max_m", "table_y_step_mm",
+                   "table_psi_step_mrad")
+
+
+@dataclass(frozen=True)
+class DesignVariable:
+    """A numeric case key varied by the optimisation, with its bounds and start (in the key's unit)."""
+
+    path: str
+    lower: float
+    upper: float
+    start: float
+    unit: str
+
+    @property
+    def short_name(self) -> str:
+        return SHORT_NAMES.get(self.path, self.path.replace(".", "_"))
+
+
+def design_variables(case: Case) -> list[DesignVariable]:
+    """The [optimize] variables of ``case``, checked: known numeric keys, bounds inside the schema's."""
+    o = case.settings["optimize"]
+    paths = o["variables"]
+    if not paths or not all(isinstance(p, str) for p in paths):
+        raise ConfigError(f"[optimize] variables = {paths!r}: give a list of case keys, e.g. "
+                          "[\"vehicle.primary_longitudinal_stiffness_kN_per_mm\"]")
+    if len(set(paths)) != len(paths):
+        raise ConfigError(f"[optimize] variables = {paths!r} names a key twice")
+    specs = []
+    for path in paths:
+        section, key = _split_path(path)
+        spec = SCHEMA[section][key]
+        if spec.kind is not float:
+            raise ConfigError(f"[optimize] variable {path!r} is not a number key ({spec.description})")
+        specs.append(spec)
+    for label in ("lower", "upper", "start"):
+        if not isinstance(o[label], list) or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                     for v in o[label]):
+            raise ConfigError(f"[optimize] {label} = {o[label]!r} must be a list of numbers (one per variable)")
+    lower, upper, start = check_bounds(paths, o["lower"], o["upper"], o["start"])
+    out = []
+    for i, (path, spec) in enumerate(zip(paths, specs)):
+        if spec.lo is not None and (lower[i] < spec.lo or upper[i] > spec.hi):
+            raise ConfigError(f"[optimize] bounds {lower[i]:g}..{upper[i]:g} {spec.unit} of {path!r} leave the key's "
+                              f"allowed range {spec.lo:g}..{spec.hi:g} {spec.unit}")
+        out.append(DesignVariable(path, float(lower[i]), float(upper[i]), float(start[i]), spec.unit))
+    return out
+
+
+def _rounded(value: float) -> float:
+    """Design values to 9 significant digits, so that the same point reached by two routes is one key."""
+    return float(f"{value:.9g}")
+
+
+def input_key(case: Case) -> str:
+    """Hash of what decides an evaluation: settings, contents of the files they name, fidelity, version."""
+    settings = json.loads(json.dumps(case.settings))
+    for section, key in FILE_KEYS:
+        value = settings[section].get(key)
+        if value and Path(value).is_file():
+            settings[section][key] = "sha1:" + hashlib.sha1(Path(value).read_bytes()).hexdigest()
+    settings["case"] = {}  # name and source do not change the result
+    settings["simulation"] = {}  # the time-history settings neither
+    settings["optimize"] = {k: settings["optimize"][k] for k in EVALUATION_KEYS}  # the method's own keys neither
+    text = json.dumps({"settings": settings, "railwear": __version__, "fidelity": "optimize"}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+# --------------------------------------------------------------------------- one evaluation (worker side)
+
+def evaluate_design(task: dict) -> dict:
+    """Stability and mileage of one design (runs in a worker; returns a JSON-able record)."""
+    from railwear.dynamics.stability import StabilityAnalysis
+
+    start = time.perf_counter()
+    case = Case(task["settings"], Path(task["folder"]), None).with_values(task["values"])
+    record = {"key": task["key"], "values": task["values"], "host": os.uname().nodename, "pid": os.getpid()}
+    st, o = case.settings["stability"], case.settings["optimize"]
+    line = case.line()
+    v_max = float(max(span.section.speed for span in line.spans()))
+    speeds = np.arange(st["speed_min_kmh"], st["speed_max_kmh"] + 1e-9, st["speed_step_kmh"]) / 3.6
+    stability = StabilityAnalysis(vehicle=case.vehicle(), pair=case.pair(), speeds=tuple(speeds),
+                                  amplitude=st["amplitude_mm"] * 1e-3, reference_speed=v_max).run()
+    critical = stability.critical_speed
+    required = o["stability_margin"] * v_max
+    record.update({"critical_speed_kmh": None if critical is None else round(critical * 3.6, 2),
+                   "required_critical_speed_kmh": round(required * 3.6, 2),
+                   "line_speed_max_kmh": round(v_max * 3.6, 2),
+                   "least_damping_ratio": round(float(stability.least_damping_ratio), 5),
+                   "stable": critical is None or critical >= required})
+    try:
+        result = case.mileage_prediction(fidelity="optimize", workers=1).run()
+    except RailwearError as exc:
+        record.update({"mileage_km": None, "feasible": False, "reason": f"mileage failed: {exc}",
+                       "wall_time_s": round(time.perf_counter() - start, 2)})
+        return record
+    wear = [[m[k]["radial tread wear [m]"] * 1e3 for k in range(8)] for m in result.measures]
+    record.update({
+        "mileage_km": None if result.mileage is None else result.mileage / 1e3,
+        "limit_reached": result.limit_reached, "wheel_reaching_limit": result.wheel_reaching_limit,
+        "stages": len(result.stage_distance) - 1,
+        "stage_distance_km": [float(d) / 1e3 for d in result.stage_distance],
+        "radial_tread_wear_mm": wear,
+        "radial_tread_wear_limit_mm": case.settings["limits"]["radial_tread_wear_mm"],
+    })
+    if result.mileage is None:
+        record.update({"feasible": False, "reason": result.message})
+    elif not record["stable"]:
+        record.update({"feasible": False, "reason": f"critical speed {record['critical_speed_kmh']} km/h below the "
+                                                     f"required {record['required_critical_speed_kmh']} km/h"})
+    else:
+        record.update({"feasible": True, "reason": ""})
+    record["wall_time_s"] = round(time.perf_counter() - start, 2)
+    return record
+
+
+class EvaluationCache:
+    """Evaluation records as JSON files named by their input key (written atomically)."""
+
+    def __init__(self, folder):
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def get(self, key: str) -> dict | None:
+        path = self.folder / f"{key}.json"
+        if not path.is_file():
+            return None
+        try:
+            return json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError:  # a file cut short by a kill in an old version: compute again
+            return None
+
+    def put(self, key: str, record: dict) -> None:
+        tmp = self.folder / f"{key}.json.tmp"
+        tmp.write_text(json.dumps(record), encoding="utf-8")
+        tmp.replace(self.folder / f"{key}.json")
+
+
+# --------------------------------------------------------------------------- result
+
+@dataclass
+class OptimizationResult:
+    """Every evaluation of the study, the path of the method of gradients, the map and the optimum."""
+
+    variables: list
+    evaluations: list            # dicts: record + purpose, iteration, cached
+    path: list                   # accepted designs (start first), each a list of values
+    start: dict                  # record of the start design
+    optimum: dict                # record of the best feasible design
+    reason: str
+    iterations: int
+    grid: list                   # per variable: map grid values ([] without a map)
+    grid_records: list           # records of the map's grid points (row-major over the grid)
+    wall_time: float
+    executor: str
+    computed: int = 0            # evaluations computed in this run (the rest came from the cache)
+    gradients: list = field(default_factory=list)
+    files: list = field(default_factory=list)   # what `save` wrote into the study's folder
+
+    @property
+    def gain(self) -> float:
+        """Mileage at the optimum over the mileage at the start [-]."""
+        return self.optimum["mileage_km"] / self.start["mileage_km"]
+
+    def _point(self, record) -> dict:
+        point = {v.short_name: record["values"][v.path] for v in self.variables}
+        point.update({"mileage_km": round(record["mileage_km"], 1), "limit_reached": record.get("limit_reached"),
+                      "wheel_reaching_limit": record.get("wheel_reaching_limit"),
+                      "critical_speed_kmh": record["critical_speed_kmh"],
+                      "stability_margin": (None if record["critical_speed_kmh"] is None else
+                                           round(record["critical_speed_kmh"] / record["line_speed_max_kmh"], 3)),
+                      "least_damping_ratio": record["least_damping_ratio"]})
+        return point
+
+    def summary(self) -> dict:
+        optimisation = [e for e in self.evaluations if e["purpose"] != "map"]
+        return {
+            "start": self._point(self.start),
+            "optimum": self._point(self.optimum),
+            "gain": round(self.gain, 3),
+            "evaluations": len(optimisation),
+            "map_evaluations": len(self.grid_records),
+            "computed_in_this_run": self.computed,
+            "iterations": self.iterations,
+            "stopped_because": self.reason,
+            "infeasible_evaluations": sum(not e["feasible"] for e in self.evaluations),
+            "path": [{v.short_name: _rounded(p[i]) for i, v in enumerate(self.variables)} for p in self.path],
+            "variables": [{"path": v.path, "unit": v.unit, "lower": v.lower, "upper": v.upper, "start": v.start}
+                          for v in self.variables],
+            "executor": self.executor,
+            "wall_time_s": round(self.wall_time, 1),
+            "note": "stability_margin = critical speed / line's maximum speed; mileage with the optimisation's "
+                    "fidelity ([optimize] wear_step_mm, section_length_max_m, table steps)",
+        }
+
+    def save(self, folder) -> list[Path]:
+        """history.csv, map.csv, summary.json, Fig. 8 (path over the mileage map), Fig. 7 (start, optimum)."""
+        from railwear.plotting import save_figure
+        from railwear.plotting.optimize import plot_optimization_map, plot_start_and_optimum
+
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        names = [f"{v.path.split('.')[-1]} [{v.unit}]" for v in self.variables]
+        path = folder / "history.csv"
+        with path.open("w", encoding="utf-8") as f:
+            f.write("# every evaluation of the study in order; mileage with the optimisation's fidelity\n")
+            f.write("evaluation,purpose,iteration," + ",".join(names) + ",mileage [km],limit reached,wheel,"
+                    "critical speed [km/h],least damping ratio [-],feasible,cached,wall time [s]\n")
+            for i, e in enumerate(self.evaluations):
+                f.write(f"{i},{e['purpose']},{e['iteration']}," + ",".join(repr(e['values'][v.path])
+                                                                           for v in self.variables)
+                        + f",{_fmt(e.get('mileage_km'))},{e.get('limit_reached') or ''},"
+                          f"{e.get('wheel_reaching_limit') or ''},{_fmt(e['critical_speed_kmh'])},"
+                          f"{e['least_damping_ratio']},{e['feasible']},{e['cached']},{e['wall_time_s']}\n")
+        files = [path]
+        if self.grid_records:
+            path = folder / "map.csv"
+            with path.open("w", encoding="utf-8") as f:
+                f.write(",".join(names) + ",mileage [km],critical speed [km/h],feasible\n")
+                for r in self.grid_records:
+                    f.write(",".join(repr(r["values"][v.path]) for v in self.variables)
+                            + f",{_fmt(r.get('mileage_km'))},{_fmt(r['critical_speed_kmh'])},{r['feasible']}\n")
+            files.append(path)
+            files += save_figure(plot_optimization_map(self), folder / "fig8_optimization_map")
+        files += save_figure(plot_start_and_optimum(self), folder / "fig7_mileage_vs_wear_start_optimum")
+        summary = folder / "summary.json"
+        summary.write_text(json.dumps(self.summary(), indent=2), encoding="utf-8")
+        return files + [summary]
+
+
+def _fmt(value) -> str:
+    return "" if value is None else f"{value:.6g}"
+
+
+# --------------------------------------------------------------------------- the study
+
+@dataclass
+class StiffnessOptimization:
+    """Maximise the mileage of ``case`` over its [optimize] design variables by the method of gradients.
+
+    Parameters
+    ----------
+    case : Case, optional
+        Default: the packaged default case (s_x, s_y in 1..10 kN/mm from 4/4 kN/mm).
+    executor : optional
+        Runs the evaluations of one batch (railwear.parallel; default local processes on all cores).
+    folder : path, optional
+        Results folder; its ``evaluations/`` subfolder is the cache unless ``cache`` names another.
+    cache : path, optional
+        Cache folder shared between studies (keys are hashes of the resolved inputs).
+    progress : callable, optional
+        ``progress(done, expected, message)`` after every finished evaluation.
+    map_points : int, optional
+        Override [optimize] map_points (0: no map).
+    """
+
+    case: Case | None = None
+    executor: object = None
+    folder: str | Path | None = None
+    cache: str | Path | None = None
+    progress: object = None
+    map_points: int | None = None
+
+    def run(self) -> OptimizationResult:
+        from railwear.parallel import LocalExecutor
+
+        case = self.case or Case.load("default")
+        variables = design_variables(case)
+        o = case.settings["optimize"]
+        map_points = o["map_points"] if self.map_points is None else int(self.map_points)
+        cache_folder = self.cache or (Path(self.folder) / "evaluations" if self.folder else None)
+        cache = EvaluationCache(cache_folder) if cache_folder else None
+        own_executor = self.executor is None
+        executor = self.executor or LocalExecutor()
+        start_time = time.perf_counter()
+        evaluations: list[dict] = []
+        known: dict[str, dict] = {}
+        expected = o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)
+        counter = {"computed": 0}
+
+        def evaluate_batch(xs, purposes, iteration):
+            tasks, records = [], [None] * len(xs)
+            for i, x in enumerate(xs):
+                values = {v.path: _rounded(x[j]) for j, v in enumerate(variables)}
+                key = input_key(case.with_values(values))
+                hit = known.get(key) or (cache.get(key) if cache else None)
+                if hit is not None:
+                    records[i] = dict(hit, cached=True)
+                else:
+                    tasks.append((i, {"settings": case.settings, "folder": str(case.folder), "values": values,
+                                      "key": key}))
+
+            def finished(index, record):
+                counter["computed"] += 1
+                if cache:
+                    cache.put(record["key"], record)
+                known[record["key"]] = record
+                if self.progress:
+                    self.progress(len(evaluations) + counter["batch"] + 1, expected,
+                                  _describe(variables, record))
+                counter["batch"] += 1
+
+            counter["batch"] = sum(r is not None for r in records)
+            done = executor.map(evaluate_design, [t for _, t in tasks], on_result=finished) if tasks else []
+            for (i, _), record in zip(tasks, done):
+                records[i] = dict(record, cached=False)
+            out = []
+            for record, purpose in zip(records, purposes):
+                known[record["key"]] = {k: v for k, v in record.items() if k != "cached"}
+                evaluations.append(dict(record, purpose=purpose, iteration=iteration))
+                value = math.log(record["mileage_km"]) if record.get("mileage_km") else None
+                out.append((value, record["feasible"], {"record": record, "reason": record.get("reason", "")}))
+            return out
+
+        try:
+            ascent = maximize(evaluate_batch, [v.path for v in variables], [v.lower for v in variables],
+                              [v.upper for v in variables], [v.start for v in variables],
+                              fd_step=o["fd_step"], initial_step=o["initial_step"], min_step=o["min_step"],
+                              max_step=o["max_step"], noise=math.log1p(o["noise_level"]),
+                              max_iterations=o["max_iterations"], max_evaluations=o["max_evaluations"])
+            grid, grid_records = [], []
+            if map_points:
+                shown = variables[:2]
+                grid = [np.linspace(v.lower, v.upper, map_points).tolist() for v in shown]
+                mesh = np.array(np.meshgrid(*grid, indexing="ij")).reshape(len(shown), -1).T
+                rest = [v.start for v in variables[2:]]  # further variables held at their start
+                points = [np.array(list(p) + rest) for p in mesh]
+                out = evaluate_batch(points, ["map"] * len(points), -1)
+                grid_records = [info["record"] for _, _, info in out]
+        finally:
+            if own_executor:
+                executor.close()
+        # the method's answer is its last accepted design (the end of the path)
+        final = {v.path: _rounded(ascent.x[j]) for j, v in enumerate(variables)}
+        best = next(e for e in evaluations if e["values"] == final and e["feasible"])
+        start_record = next(e for e in evaluations if e["purpose"] == "start")
+        result = OptimizationResult(variables, evaluations, [p.tolist() for p in ascent.path], start_record, best,
+                                    ascent.reason, ascent.iterations, grid, grid_records,
+                                    time.perf_counter() - start_time, getattr(executor, "name", type(executor).__name__),
+                                    computed=counter["computed"], gradients=[g.tolist() for g in ascent.gradients])
+        if self.folder:
+            result.files = result.save(self.folder)
+        return result
+
+
+def _describe(variables, record) -> str:
+    design = ", ".join(f"{v.path.split('.')[-1].replace('primary_', '').replace('_stiffness_kN_per_mm', '')} "
+                       f"{record['values'][v.path]:.3g}" for v in variables)
+    mileage = "no limit" if record.get("mileage_km") is None else f"{record['mileage_km']:.0f} km"
+    return f"{design}: {mileage}{'' if record['feasible'] else ' (infeasible)'}"

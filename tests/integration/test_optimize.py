@@ -1,0 +1,162 @@
+"""The optimisation study on a small case: executors agree bit for bit, resume and cache, results folder,
+CLI, bad input. The default case's study (minutes) is a slow validation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from railwear.cli import main
+from railwear.errors import ConfigError
+from railwear.io.case import Case
+from railwear.optimize.study import StiffnessOptimization
+from railwear.parallel import DaskExecutor, LocalExecutor, SerialExecutor
+
+#: A 0.6 km line with one 500 m curve, a 0.3 mm tread-wear limit reached within the first 2 mm stage and a
+#: coarse stability scan: one evaluation takes about 2 s, and it still runs every part of the real one.
+SMALL_CASE = """
+[case]
+name = "small"
+source = "railwear tests"
+
+[line]
+name = "small line"
+sections = [
+  {kind = "straight", length_m = 150.0, speed_kmh = 70.0, name = "S1"},
+  {kind = "transition", length_m = 40.0, speed_kmh = 70.0, name = "T1"},
+  {kind = "curve", length_m = 200.0, radius_m = 500.0, cant_mm = 80.0, speed_kmh = 70.0, name = "R500"},
+  {kind = "transition", length_m = 40.0, speed_kmh = 70.0, name = "T2"},
+  {kind = "straight", length_m = 150.0, speed_kmh = 70.0, name = "S2"},
+]
+
+[limits]
+radial_tread_wear_mm = 0.3
+
+[stability]
+speed_min_kmh = 40.0
+speed_max_kmh = 280.0
+speed_step_kmh = 40.0
+
+[optimize]
+wear_step_mm = 2.0
+section_length_max_m = 100.0
+max_iterations = 1
+map_points = 2
+"""
+
+
+@pytest.fixture(scope="module")
+def small_case(tmp_path_factory):
+    path = tmp_path_factory.mktemp("case") / "small.toml"
+    path.write_text(SMALL_CASE, encoding="utf-8")
+    return path
+
+
+def _run(case_path, executor, folder, **kw):
+    with executor:
+        return StiffnessOptimization(Case.load(case_path), executor=executor, folder=folder, **kw).run()
+
+
+@pytest.fixture(scope="module")
+def serial_result(small_case, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("serial")
+    return _run(small_case, SerialExecutor(), folder), folder
+
+
+def _fingerprint(result):
+    return [(e["purpose"], tuple(e["values"].values()), e["mileage_km"], e["critical_speed_kmh"])
+            for e in result.evaluations]
+
+
+def test_small_study_runs_and_writes_its_folder(serial_result):
+    result, folder = serial_result
+    summary = result.summary()
+    assert summary["evaluations"] >= 5  # start, two differences, at least one pair of trial steps
+    assert summary["map_evaluations"] == 4
+    assert summary["optimum"]["mileage_km"] >= summary["start"]["mileage_km"]
+    assert summary["gain"] == pytest.approx(summary["optimum"]["mileage_km"] / summary["start"]["mileage_km"],
+                                            rel=1e-3)
+    for name in ("history.csv", "map.csv", "summary.json", "fig8_optimization_map.png",
+                 "fig8_optimization_map.svg", "fig7_mileage_vs_wear_start_optimum.png"):
+        assert (folder / name).is_file(), name
+    header = (folder / "history.csv").read_text().splitlines()[1]
+    assert "mileage [km]" in header and "primary_longitudinal_stiffness_kN_per_mm [kN/mm]" in header
+    # the corner (1, 1) of the map and every other evaluation carries its stability verdict
+    assert all(isinstance(e["feasible"], bool) and e["critical_speed_kmh"] is None or e["critical_speed_kmh"] > 0
+               for e in result.evaluations)
+
+
+def test_local_processes_and_a_dask_cluster_give_the_same_study_bit_for_bit(small_case, serial_result, tmp_path):
+    """The same inputs give the same evaluations whichever executor runs them and on how many workers."""
+    reference = _fingerprint(serial_result[0])
+    local = _run(small_case, LocalExecutor(2), tmp_path / "local")
+    assert _fingerprint(local) == reference
+    dask = _run(small_case, DaskExecutor(local_workers=2), tmp_path / "dask")
+    assert _fingerprint(dask) == reference
+    assert dask.computed == len({e["key"] for e in dask.evaluations})  # nothing from another cache
+
+
+def test_a_stopped_study_resumes_without_repeating_finished_evaluations(small_case, tmp_path):
+    case = Case.load(small_case)
+    first = StiffnessOptimization(case.with_values({"optimize.max_evaluations": 3}), executor=SerialExecutor(),
+                                  folder=tmp_path, map_points=0).run()
+    assert first.computed == 3 and "3 evaluations reached" in first.reason
+    again = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path).run()
+    distinct = len({e["key"] for e in again.evaluations})
+    assert again.computed == distinct - 3  # the start and both differences came from the checkpoint
+
+
+def test_cli_optimize_json_has_the_documented_keys(small_case, tmp_path, capsys):
+    code = main(["optimize", str(small_case), "--out", str(tmp_path / "out"), "--workers", "1", "--json",
+                 "--map-points", "0"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    for point in ("start", "optimum"):
+        assert set(summary[point]) >= {"s_x_kN_per_mm", "s_y_kN_per_mm", "mileage_km"}
+    assert summary["gain"] > 0 and summary["evaluations"] >= 3
+    assert (tmp_path / "out" / "case.toml").is_file()
+
+
+@pytest.mark.parametrize("override, message", [
+    ('optimize.variables=["vehicle.primary_longitudinal_stifness_kN_per_mm"]',
+     "did you mean 'primary_longitudinal_stiffness_kN_per_mm'"),
+    ("optimize.lower=[12.0, 1.0]", "lower bound 12 must be below the upper bound 10"),
+    ("optimize.start=[0.5, 4.0]", "start 0.5 is outside the bounds 1..10"),
+    ('optimize.variables=["profiles.wheel"]', "is not a number key"),
+])
+def test_bad_design_variables_give_one_clear_error(small_case, tmp_path, capsys, override, message):
+    code = main(["optimize", str(small_case), "--out", str(tmp_path), "--set", override])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert message in " ".join(err.split())
+    assert "Traceback" not in err
+
+
+def test_unknown_variable_from_the_api_names_the_path():
+    with pytest.raises(ConfigError, match="unknown key 'primary_lateral_stifness'"):
+        StiffnessOptimization(Case.load("default").with_values(
+            {"optimize.variables": ["vehicle.primary_lateral_stifness"]})).run()
+
+
+def test_map_grid_points_are_the_bounds_for_two_points(serial_result):
+    result, _ = serial_result
+    assert result.grid == [[1.0, 10.0], [1.0, 10.0]]
+    corners = {tuple(r["values"].values()) for r in result.grid_records}
+    assert corners == {(1.0, 1.0), (1.0, 10.0), (10.0, 1.0), (10.0, 10.0)}
+    assert np.all([r["mileage_km"] > 0 for r in result.grid_records])
+
+
+def test_cli_mileage_equals_the_api_bit_for_bit(small_case, tmp_path, capsys):
+    """The command (checkpoint folder, progress bar, 2 workers) and the API (no folder, 1 worker) build the
+    prediction the same way and must agree exactly: common random numbers need bitwise reproducibility."""
+    case = Case.load(small_case, ["wear.wear_step_mm=0.1", "limits.radial_tread_wear_mm=5.0",
+                                  "wear.max_stages=3"])
+    api = case.mileage_prediction(workers=1).run()
+    code = main(["mileage", str(small_case), "--out", str(tmp_path), "--workers", "2", "--set",
+                 "wear.wear_step_mm=0.1", "--set", "limits.radial_tread_wear_mm=5.0", "--set", "wear.max_stages=3"])
+    assert code == 1  # no limit within 3 stages: reported, not an error
+    capsys.readouterr()
+    cli_distance = json.loads((tmp_path / "checkpoint.json").read_text())["distance"]
+    assert cli_distance == api.stage_distance.tolist()

@@ -1,0 +1,63 @@
+"""Slow validations of the default optimisation (``make validate``): the objective is smooth enough for
+gradients along a line in (s_x, s_y), and the optimum does not move by more than one map grid step when
+the irregularity seed changes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from railwear.io.case import Case
+from railwear.optimize.study import StiffnessOptimization, design_variables, evaluate_design, input_key
+from railwear.parallel import LocalExecutor
+
+pytestmark = pytest.mark.slow
+
+
+def test_mileage_is_smooth_and_monotone_along_s_x():
+    """ln(mileage) at s_y = 4 kN/mm for s_x = 1 ... 4 kN/mm in steps of 0.5. Smooth enough for gradients
+    means: every point within the method's noise level (ln 1.1) of a cubic through all seven, and the
+    trend (falling with s_x, as the seed found) the same in every interval."""
+    case = Case.load("default")
+    s_x = np.arange(1.0, 4.01, 0.5)
+    tasks = []
+    for value in s_x:
+        values = {"vehicle.primary_longitudinal_stiffness_kN_per_mm": float(value),
+                  "vehicle.primary_lateral_stiffness_kN_per_mm": 4.0}
+        tasks.append({"settings": case.settings, "folder": str(case.folder), "values": values,
+                      "key": input_key(case.with_values(values))})
+    with LocalExecutor() as executor:
+        records = executor.map(evaluate_design, tasks)
+    log_mileage = np.array([math.log(r["mileage_km"]) for r in records])
+    print("s_x [kN/mm]:", s_x.tolist(), "mileage [km]:", [round(r["mileage_km"]) for r in records])
+    residual = log_mileage - np.polyval(np.polyfit(s_x, log_mileage, 3), s_x)
+    noise = math.log1p(case.settings["optimize"]["noise_level"])
+    assert np.max(np.abs(residual)) < noise
+    assert np.all(np.diff(log_mileage) < 0)
+
+
+def test_optimum_moves_less_than_one_grid_step_when_the_seed_changes():
+    """Seeds 1 and 2 of the irregularities: the optimum may differ, but by less than one step of the
+    default 4-point map (3 kN/mm), the resolution at which the study reports it."""
+    optima = []
+    for seed in (1, 2):
+        case = Case.load("default", [f"irregularity.seed={seed}"])
+        result = StiffnessOptimization(case, map_points=0).run()
+        optima.append([result.optimum["values"][v.path] for v in design_variables(case)])
+        print(f"seed {seed}: optimum {optima[-1]} kN/mm, gain {result.gain:.2f}, {result.summary()['evaluations']} "
+              "evaluations")
+    grid_step = (10.0 - 1.0) / (4 - 1)
+    assert np.all(np.abs(np.subtract(*optima)) < grid_step)
+
+
+def test_condensed_line_gives_the_mileage_of_the_whole_line():
+    """Straights and curves cut to 200 m and weighted by length stand for the 30 km line: same wear step
+    (0.5 mm), same tables, mileage within 5 % (the size of the wear-step and bin convergence errors,
+    docs/wear.md), so that the cut is not the largest approximation of the optimisation's fidelity."""
+    case = Case.load("default")
+    whole = case.mileage_prediction().run()
+    cut = Case.load("default", ["wear.section_length_max_m=200.0"]).mileage_prediction().run()
+    print(f"whole line {whole.mileage / 1e3:.0f} km, sections cut to 200 m {cut.mileage / 1e3:.0f} km")
+    assert cut.mileage == pytest.approx(whole.mileage, rel=0.05)

@@ -153,10 +153,13 @@ def contact(out_dir, as_json, **pair_options):
 
 def _run_contact_study(pair, out_dir, as_json):
     from railwear.contact.study import ContactStudy
+    from railwear.io.results import Stopwatch
 
+    clock = Stopwatch()
     with console.status("building the contact table ..."):
         result = ContactStudy(pair).run()
         files = result.save(out_dir)
+    report = _finish(out_dir, "contact", clock, extra={"pair": pair.describe()})
     summary = result.summary()
     if as_json:
         _print_json(dict(summary, results_folder=str(out_dir)))
@@ -174,7 +177,8 @@ def _run_contact_study(pair, out_dir, as_json):
     out.print(f"flange contact from y = {summary['flange_contact_from_lateral_shift_mm']} mm; table over "
               f"y {grid['lateral_shift_mm'][0]:g}..{grid['lateral_shift_mm'][1]:g} mm (step "
               f"{grid['lateral_shift_mm'][2]:g} mm), psi {grid['yaw_mrad'][0]:g}..{grid['yaw_mrad'][1]:g} mrad; "
-              f"{len(files)} files written to {out_dir} in {summary['wall_time_s']} s", highlight=False)
+              f"{len(files)} files written to {out_dir} in {summary['wall_time_s']} s; report {report}",
+              highlight=False)
 
 
 @cli.command()
@@ -228,6 +232,15 @@ def _write_resolved(case, out_dir: Path):
     (out_dir / "case.toml").write_text(case.resolved_toml(), encoding="utf-8")
 
 
+def _finish(folder, command: str, clock, case=None, extra=None) -> Path:
+    """Every results folder ends with metadata.json and a self-contained report.html."""
+    from railwear.io.results import write_metadata
+    from railwear.report import build_report
+
+    write_metadata(folder, command, clock.elapsed, case, extra)
+    return build_report(folder)
+
+
 @cli.command()
 @click.argument("case_file")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/simulate", show_default=True,
@@ -237,7 +250,9 @@ def simulate(case_file, out_dir, as_json, overrides):
     """Run the vehicle along the case's line (CASE_FILE or 'default'); write time histories and plots."""
     from railwear.dynamics.simulation import Simulation
     from railwear.io.case import Case
+    from railwear.io.results import Stopwatch
 
+    clock = Stopwatch()
     case = Case.load(case_file, overrides)
     line = case.line()
     sim_cfg = case.settings["simulation"]
@@ -248,14 +263,16 @@ def simulate(case_file, out_dir, as_json, overrides):
     folder = Path(out_dir)
     _write_resolved(case, folder)
     files = result.save(folder)
-    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files] + ["case.toml"])
+    report = _finish(folder, "simulate", clock, case)
+    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files] + ["case.toml"],
+                   report=str(report))
     if as_json:
         _print_json(summary)
     else:
         Console().print(f"{result.message}: {summary['distance_m'][1] - summary['distance_m'][0]:.0f} m in "
                         f"{summary['wall_time_s']} s ({summary['real_time_factor']} x real time); max Y/Q "
                         f"{summary['max_Y_over_Q']}, max flange force {summary['max_flange_force_kN']} kN; "
-                        f"results in {folder}", highlight=False)
+                        f"report {report}", highlight=False)
     return 0 if result.success else 1
 
 
@@ -268,7 +285,9 @@ def stability(case_file, out_dir, as_json, overrides):
     """Critical speed: eigenvalues of the linearised vehicle on straight track over a speed range."""
     from railwear.dynamics.stability import StabilityAnalysis
     from railwear.io.case import Case
+    from railwear.io.results import Stopwatch
 
+    clock = Stopwatch()
     case = Case.load(case_file, overrides)
     st = case.settings["stability"]
     if st["speed_max_kmh"] <= st["speed_min_kmh"]:
@@ -293,13 +312,14 @@ def stability(case_file, out_dir, as_json, overrides):
     from railwear.plotting.dynamics import plot_stability
 
     save_figure(plot_stability(result), folder / "stability")
+    report = _finish(folder, "stability", clock, case)
     if as_json:
-        _print_json(dict(summary, results_folder=str(folder)))
+        _print_json(dict(summary, results_folder=str(folder), report=str(report)))
     else:
         Console().print(f"{result.message}; least damping ratio up to {reference * 3.6:.0f} km/h: "
                         f"{result.least_damping_ratio:.3f}; kick checks: "
                         + ", ".join(f"{c['speed_kmh']} km/h {'decays' if c['decays'] else 'does not decay'}"
-                                    for c in result.nonlinear_checks) + f"; results in {folder}", highlight=False)
+                                    for c in result.nonlinear_checks) + f"; report {report}", highlight=False)
 
 
 @cli.command()
@@ -313,7 +333,9 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from railwear.io.case import Case
+    from railwear.io.results import Stopwatch
 
+    clock = Stopwatch()
     case = Case.load(case_file, overrides)
     folder = Path(out_dir)
     _write_resolved(case, folder)
@@ -327,12 +349,13 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
 
         result = case.mileage_prediction(workers=workers, folder=folder, progress=progress).run()
     files = result.save(folder)
-    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files])
+    report = _finish(folder, "mileage", clock, case)
+    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files], report=str(report))
     if as_json:
         _print_json(summary)
     else:
         Console().print(f"{result.message}; {summary['stages']} stages in {summary['wall_time_s']} s; "
-                        f"results in {folder}", highlight=False)
+                        f"report {report}", highlight=False)
     return 0 if result.success else 1
 
 
@@ -363,9 +386,11 @@ def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from railwear.io.case import Case
+    from railwear.io.results import Stopwatch
     from railwear.optimize.study import StiffnessOptimization
     from railwear.parallel import make_executor
 
+    clock = Stopwatch()
     case = Case.load(case_file, overrides)
     folder = Path(out_dir)
     _write_resolved(case, folder)
@@ -382,7 +407,10 @@ def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask
                                            progress=progress, map_points=map_points).run()
     finally:
         executor.close()
-    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in result.files])
+    report = _finish(folder, "optimize", clock, case, extra={"executor": result.executor,
+                                                             "evaluations_computed": result.computed})
+    summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in result.files],
+                   report=str(report))
     if as_json:
         _print_json(summary)
     else:
@@ -393,7 +421,7 @@ def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask
             + ", ".join(f"{n} = {best[n]:g}" for n in names) + f": {best['mileage_km']:.0f} km "
             f"(critical speed {best['critical_speed_kmh']} km/h); gain {summary['gain']:.2f} after "
             f"{summary['evaluations']} evaluations ({summary['stopped_because']}); {summary['wall_time_s']} s; "
-            f"report in {folder}", highlight=False)
+            f"report {report}", highlight=False)
     return 0
 
 
@@ -411,12 +439,28 @@ def demo(ctx, out_dir, as_json, contact_only):
     (about 10 minutes on two cores)."""
     from railwear.contact.study import default_pair
 
+    from railwear.report import build_report
+
     folder = Path(out_dir)
     _run_contact_study(default_pair(), folder / "contact", as_json and contact_only)
     if contact_only:
         return 0
-    return ctx.invoke(optimize, case_file="default", out_dir=str(folder / "optimize"), cache_dir=None,
+    code = ctx.invoke(optimize, case_file="default", out_dir=str(folder / "optimize"), cache_dir=None,
                       map_points=None, workers=None, scheduler=None, dask_local=None, as_json=as_json, overrides=())
+    report = build_report(folder)  # one page over both studies
+    if not as_json:
+        Console().print(f"demo report: {report.resolve()} (open it in a browser)", highlight=False)
+    return code
+
+
+@cli.command()
+@click.argument("results", type=click.Path())
+def report(results):
+    """Rebuild report.html of a results folder (or of a folder of results folders, e.g. results/demo)."""
+    from railwear.report import build_report
+
+    Console().print(f"written {build_report(results)}", highlight=False)
+    return 0
 
 
 def main(argv=None) -> int:

@@ -85,7 +85,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "flange_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: flange coefficient k_n", 1e-6, 1.0),
         "bin_width_mm": Field(float, "mm", 1.0, "width of the profile bins", 0.01, 5.0),
         "wear_step_mm": Field(float, "mm", 0.5, "largest removal depth on any wheel per stage", 0.01, 5.0),
-        "max_stages": Field(int, "-", 40, "most stages before giving up", 1, 500),
+        "max_stages": Field(int, "-", 80, "most stages before giving up", 1, 500),
         "section_length_max_m": Field(float, "m", None, "simulate at most this length of every straight and "
                                       "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
     },

@@ -237,7 +237,7 @@ class MileagePrediction:
     wear_step: float = 0.5e-3
     bin_width: float = DEFAULT_BIN_WIDTH
     limits: WearLimits = field(default_factory=WearLimits)
-    max_stages: int = 40
+    max_stages: int = 80
     workers: int | None = None
     folder: str | Path | None = None
     progress: object = None

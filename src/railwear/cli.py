@@ -13,6 +13,7 @@ from pathlib import Path
 import click
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from railwear import __version__
@@ -28,7 +29,7 @@ class _Group(click.Group):
         try:
             return super().invoke(ctx)
         except RailwearError as exc:
-            console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+            console.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
             ctx.exit(2)
 
 
@@ -436,7 +437,7 @@ def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask
 def demo(ctx, out_dir, as_json, contact_only):
     """Run the packaged default case: the contact study of S1002 on 54E1 1:40, then the optimisation of the
     axlebox-guidance stiffnesses for maximum mileage on the default 30 km line, with its mileage map
-    (about 10 minutes on two cores)."""
+    (about 13 minutes on two cores)."""
     from railwear.contact.study import default_pair
 
     from railwear.report import build_report
@@ -451,6 +452,60 @@ def demo(ctx, out_dir, as_json, contact_only):
     if not as_json:
         Console().print(f"demo report: {report.resolve()} (open it in a browser)", highlight=False)
     return code
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(file_okay=False))
+@click.option("--force", is_flag=True, help="Overwrite an existing case.toml in FOLDER.")
+def init(folder, force):
+    """Write FOLDER/case.toml, a complete commented copy of the packaged default case, and its line file."""
+    import shutil
+
+    from railwear import data
+    from railwear.io.case import Case, commented_case
+
+    folder = Path(folder)
+    target = folder / "case.toml"
+    if target.exists() and not force:
+        raise ConfigError(f"{target} exists; use another folder or --force to overwrite it")
+    folder.mkdir(parents=True, exist_ok=True)
+    case = Case.load("default")
+    settings = json.loads(json.dumps(case.settings))
+    shutil.copyfile(data.path("lines/default_line.csv"), folder / "line.csv")
+    settings["line"]["file"] = "line.csv"  # next to the case: relative paths resolve against its folder
+    settings["case"].update(name=folder.resolve().name, source=f"railwear init from the packaged default case (railwear {__version__})")
+    header = (f"railwear case file, written by `railwear init` (railwear {__version__}).\n"
+              "Every key with its meaning, unit and allowed range; change what you need, e.g. the axlebox-guidance\n"
+              "stiffnesses in [vehicle], then run: railwear mileage case.toml (or simulate, stability, optimize).\n"
+              "Reference of all keys: docs/case-reference.md, or `railwear schema`.")
+    target.write_text(commented_case(settings, header), encoding="utf-8")
+    Case.load(target)  # what is written must read back
+    Console().print(f"written {target} (the packaged default case, commented) and {folder / 'line.csv'} "
+                    f"(its 30 km line); next: railwear mileage {target}", highlight=False)
+    return 0
+
+
+@cli.command()
+@click.option("--markdown", is_flag=True, help="Markdown tables (docs/case-reference.md).")
+@click.option("--json", "as_json", is_flag=True, help="The JSON Schema the case files are validated against.")
+def schema(markdown, as_json):
+    """Print every case-file key: type, unit, default, allowed range, description, reference."""
+    from railwear.io.case import SCHEMA, json_schema, schema_markdown
+
+    if as_json:
+        _print_json(json_schema())
+    elif markdown:
+        click.echo(schema_markdown())
+    else:
+        for section, fields in SCHEMA.items():
+            table = Table(title=f"[{section}]", title_justify="left")
+            for column in ("key", "unit", "default", "allowed", "description"):
+                table.add_column(column)
+            for key, spec in fields.items():
+                table.add_row(key, spec.unit, "-" if spec.default is None else str(spec.default),
+                              "" if spec.lo is None else f"{spec.lo:g}..{spec.hi:g}", spec.description)
+            Console().print(table)
+    return 0
 
 
 @cli.command()

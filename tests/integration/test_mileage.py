@@ -114,7 +114,7 @@ def test_mileage_cli_json(tmp_path, capsys):
     default = data.path("cases/default.toml").read_text()
     case.write_text(default.replace('file = "../lines/default_line.csv"',
                                     'sections = [{kind = "straight", length_m = 300.0, speed_kmh = 70.0}]')
-                    .replace("max_stages = 40", "max_stages = 1"))
+                    .replace("max_stages = 80", "max_stages = 1"))
     code = main(["mileage", str(case), "--out", str(tmp_path / "m"), "--json", "--workers", "1"])
     out = json.loads(capsys.readouterr().out)
     assert code == 1  # one stage cannot reach a limit: a readable result, exit 1

@@ -160,3 +160,13 @@ def test_cli_mileage_equals_the_api_bit_for_bit(small_case, tmp_path, capsys):
     capsys.readouterr()
     cli_distance = json.loads((tmp_path / "checkpoint.json").read_text())["distance"]
     assert cli_distance == api.stage_distance.tolist()
+
+
+def test_one_design_variable_study_with_its_map(small_case, tmp_path):
+    """A single design variable works the same way; Fig. 8 becomes a line of mileage over it."""
+    case = Case.load(small_case).with_values({"optimize.variables": ["vehicle.primary_longitudinal_stiffness_kN_per_mm"],
+                                              "optimize.lower": [1.0], "optimize.upper": [10.0],
+                                              "optimize.start": [4.0]})
+    result = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path).run()
+    assert len(result.grid_records) == 2 and list(result.summary()["start"])[0] == "s_x_kN_per_mm"
+    assert (tmp_path / "fig8_optimization_map.png").is_file()

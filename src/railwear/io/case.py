@@ -1,8 +1,10 @@
 """Case files (TOML): vehicle, profiles, line, irregularities and study settings in one file.
 
-`SCHEMA` is the single description of every key: type, unit, default, bounds and meaning. Reading a case
-checks it against the schema and reports every problem at once: unknown keys with a "did you mean",
-values of the wrong type, values outside their bounds with the unit. Engineering units appear only in
+`SCHEMA` is the single description of every key: type, unit, default, bounds, meaning and reference.
+`json_schema()` turns it into a JSON Schema (draft 2020-12) and reading a case validates against that
+with the `jsonschema` library; every problem is reported at once in the case's own terms: unknown keys
+with a "did you mean", values of the wrong type, values outside their bounds with the unit, then what
+building the objects finds (a missing profile file, a negative section length). Engineering units appear only in
 key names that say so (``gauge_mm``, ``speed_kmh``, ``stiffness_kN_per_mm``); everything is converted to
 SI when the objects are built. Relative file paths resolve against the case file's folder.
 """
@@ -16,12 +18,13 @@ from difflib import get_close_matches
 from pathlib import Path
 
 from railwear import data
-from railwear.errors import ConfigError
+from railwear.errors import ConfigError, RailwearError
 
 
 @dataclass(frozen=True)
 class Field:
-    """One key of a case file: type, unit, default (None: required or optional), bounds, description."""
+    """One key of a case file: type, unit, default (None: required or optional), bounds, description,
+    and the reference a value or bound comes from."""
 
     kind: type | tuple
     unit: str
@@ -30,6 +33,7 @@ class Field:
     lo: float | None = None
     hi: float | None = None
     required: bool = False
+    reference: str = ""
 
 
 SCHEMA: dict[str, dict[str, Field]] = {
@@ -45,9 +49,12 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                                      "axlebox guidance lateral stiffness s_y, per axlebox", 0.1, 100.0),
         "friction_coefficient": Field(float, "-", 0.4, "wheel-rail friction coefficient (tread)", 0.01, 1.0),
         "flange_friction_coefficient": Field(float, "-", 0.4, "wheel-rail friction coefficient (flange)", 0.01, 1.0),
-        "track_mass_kg": Field(float, "kg", 600.0, "lateral equivalent track mass per wheel", 1.0, 1e4),
-        "track_stiffness_MN_per_m": Field(float, "MN/m", 43.0, "lateral track stiffness per rail", 0.1, 1e4),
-        "track_damping_kNs_per_m": Field(float, "kN s/m", 240.0, "lateral track damping per rail", 0.0, 1e4),
+        "track_mass_kg": Field(float, "kg", 600.0, "lateral equivalent track mass per wheel", 1.0, 1e4,
+                               reference="assumption (published values 100-1200 kg)"),
+        "track_stiffness_MN_per_m": Field(float, "MN/m", 43.0, "lateral track stiffness per rail", 0.1, 1e4,
+                                          reference="Iwnicki 1998, Manchester benchmarks"),
+        "track_damping_kNs_per_m": Field(float, "kN s/m", 240.0, "lateral track damping per rail", 0.0, 1e4,
+                                         reference="Iwnicki 1998, Manchester benchmarks"),
     },
     "profiles": {
         "wheel": Field(str, "-", "S1002", "wheel profile: built-in name or file (right wheel; left too unless wheel_left)"),
@@ -81,8 +88,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "wear": {
         "law": Field(str, "-", "energy", "wear law: energy (the seed) or usfd"),
-        "tread_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: tread coefficient k_t", 1e-6, 1.0),
-        "flange_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: flange coefficient k_n", 1e-6, 1.0),
+        "tread_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: tread coefficient k_t", 1e-6, 1.0,
+                                             reference="USFD mild regime, Braghin et al., Wear 261 (2006)"),
+        "flange_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: flange coefficient k_n", 1e-6, 1.0,
+                                              reference="USFD mild regime, Braghin et al., Wear 261 (2006)"),
         "bin_width_mm": Field(float, "mm", 1.0, "width of the profile bins", 0.01, 5.0),
         "wear_step_mm": Field(float, "mm", 0.5, "largest removal depth on any wheel per stage", 0.01, 5.0),
         "max_stages": Field(int, "-", 80, "most stages before giving up", 1, 500),
@@ -90,10 +99,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                       "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
     },
     "limits": {
-        "radial_tread_wear_mm": Field(float, "mm", 5.0, "radial tread wear limit (the seed: 5 mm)", 0.1, 50.0),
-        "flange_thickness_min_mm": Field(float, "mm", 22.0, "flange thickness Sd minimum (EBO: 22 mm)", 1.0, 50.0),
-        "flange_height_max_mm": Field(float, "mm", 36.0, "flange height Sh maximum (EBO: 36 mm)", 1.0, 80.0),
-        "qr_min_mm": Field(float, "mm", 6.5, "qR minimum (EBO: 6.5 mm)", 0.1, 50.0),
+        "radial_tread_wear_mm": Field(float, "mm", 5.0, "radial tread wear limit", 0.1, 50.0,
+                                      reference="Szabo, Sostarics, Zobory (the seed), Fig. 7: 5 mm"),
+        "flange_thickness_min_mm": Field(float, "mm", 22.0, "flange thickness Sd minimum", 1.0, 50.0,
+                                         reference="EBO Anlage 6 (wheel-set dimensions): Sd >= 22 mm"),
+        "flange_height_max_mm": Field(float, "mm", 36.0, "flange height Sh maximum", 1.0, 80.0,
+                                      reference="EBO Anlage 6: Sh <= 36 mm"),
+        "qr_min_mm": Field(float, "mm", 6.5, "qR minimum", 0.1, 50.0, reference="EBO Anlage 6: qR >= 6.5 mm"),
     },
     "stability": {
         "speed_min_kmh": Field(float, "km/h", 20.0, "lowest scanned speed", 1.0, 600.0),
@@ -119,8 +131,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "max_iterations": Field(int, "-", 8, "most gradient iterations", 1, 200),
         "max_evaluations": Field(int, "-", 40, "most mileage evaluations of the optimisation (map excluded)",
                                  1, 10000),
-        "stability_margin": Field(float, "-", 1.1, "critical speed / line's maximum speed must be at least this "
-                                  "(EN 14363 tests stability at 1.1 x the permissible speed)", 1.0, 5.0),
+        "stability_margin": Field(float, "-", 1.1, "critical speed / line's maximum speed must be at least this",
+                                  1.0, 5.0, reference="EN 14363:2016: running stability tested up to 1.1 x the "
+                                                      "permissible speed"),
         "map_points": Field(int, "-", 4, "grid points per design variable of the mileage map (0: no map)", 0, 25),
         "wear_step_mm": Field(float, "mm", 1.0, "wear step of the evaluations (the mileage command: [wear])",
                               0.01, 5.0),
@@ -138,54 +151,106 @@ FILE_KEYS = (("line", "file"), ("irregularity", "file"), ("profiles", "wheel"), 
              ("profiles", "rail"), ("profiles", "rail_left"))
 
 
-def _check_type(section: str, key: str, value, spec: Field, problems: list):
-    kinds = spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
-    if float in kinds and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    if not isinstance(value, kinds) or (isinstance(value, bool) and bool not in kinds):
-        names = " or ".join(k.__name__ for k in kinds)
-        problems.append(f"[{section}] {key} = {value!r}: must be a {names} ({spec.description}, unit {spec.unit})")
-        return None
-    if isinstance(value, (int, float)) and not isinstance(value, bool) and (spec.lo is not None):
-        if not spec.lo <= value <= spec.hi:
-            problems.append(f"[{section}] {key} = {value!r} {spec.unit} is outside the allowed "
-                            f"{spec.lo:g}..{spec.hi:g} {spec.unit} ({spec.description})")
-    return value
+_JSON_TYPES = {float: "number", int: "integer", str: "string", bool: "boolean", list: "array"}
+
+
+def _kinds(spec: Field) -> tuple:
+    return spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
+
+
+def json_schema() -> dict:
+    """`SCHEMA` as a JSON Schema (draft 2020-12): types, bounds, defaults, descriptions; units and
+    references as ``x-unit`` and ``x-reference``."""
+    sections = {}
+    for section, fields in SCHEMA.items():
+        properties = {}
+        for key, spec in fields.items():
+            types = [_JSON_TYPES[k] for k in _kinds(spec)]
+            prop = {"type": types[0] if len(types) == 1 else types, "description": spec.description,
+                    "x-unit": spec.unit}
+            if spec.default is not None:
+                prop["default"] = spec.default
+            if spec.lo is not None:
+                prop["minimum"], prop["maximum"] = spec.lo, spec.hi
+            if spec.reference:
+                prop["x-reference"] = spec.reference
+            properties[key] = prop
+        sections[section] = {"type": "object", "properties": properties, "additionalProperties": False,
+                             "required": [k for k, spec in fields.items() if spec.required]}
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "railwear case file",
+            "type": "object", "properties": sections, "additionalProperties": False}
+
+
+def _did_you_mean(name: str, allowed, brackets: bool = False) -> str:
+    close = get_close_matches(name, list(allowed), n=1)
+    if close:
+        return f"; did you mean [{close[0]}]?" if brackets else f"; did you mean {close[0]!r}?"
+    return f"; allowed: {', '.join(allowed)}"
+
+
+def _messages(error) -> list[str]:
+    """One jsonschema error in the case's terms: [section] key = value, what is wrong, unit, bounds."""
+    path = [str(p) for p in error.absolute_path]
+    spec = SCHEMA.get(path[0], {}).get(path[1]) if len(path) >= 2 else None
+    if error.validator == "additionalProperties":
+        allowed = list(error.schema["properties"])
+        unknown = [k for k in error.instance if k not in allowed]
+        if not path:
+            return [f"unknown section [{k}]" + _did_you_mean(k, allowed, brackets=True) for k in unknown]
+        return [f"[{path[0]}] unknown key {k!r}" + _did_you_mean(k, allowed) for k in unknown]
+    if error.validator == "required":
+        key = error.message.split("'")[1]
+        field = SCHEMA[path[0]][key]
+        return [f"[{path[0]}] {key} is missing ({field.description}, unit {field.unit})"]
+    if len(path) == 1 and error.validator == "type":
+        return [f"[{path[0]}] must be a table of keys, got {error.instance!r}"]
+    if spec is not None and error.validator == "type" and len(path) == 2:
+        names = " or ".join(k.__name__ for k in _kinds(spec))
+        return [f"[{path[0]}] {path[1]} = {error.instance!r}: must be a {names} ({spec.description}, unit {spec.unit})"]
+    if spec is not None and error.validator in ("minimum", "maximum"):
+        return [f"[{path[0]}] {path[1]} = {error.instance!r} {spec.unit} is outside the allowed "
+                f"{spec.lo:g}..{spec.hi:g} {spec.unit} ({spec.description})"]
+    return [f"[{'.'.join(path)}] {error.message}"]
 
 
 def validate(raw: dict, where: str = "case") -> dict:
-    """Check a parsed case against `SCHEMA`; returns it with defaults filled. All problems at once."""
-    problems: list[str] = []
+    """Check a parsed case against the JSON Schema of `SCHEMA` (jsonschema); returns it with defaults
+    filled and numbers in their declared types. Every problem at once, as one ConfigError."""
+    resolved, problems = _validated(raw)
+    if problems:
+        raise ConfigError(f"{where}: {len(problems)} problem(s):\n  - " + "\n  - ".join(m for _, m in problems))
+    return resolved
+
+
+def _validated(raw: dict) -> tuple[dict, list]:
+    """(resolved settings, [(section or None, message), ...])."""
+    from jsonschema import Draft202012Validator
+
+    errors = sorted(Draft202012Validator(json_schema()).iter_errors(raw),
+                    key=lambda e: [str(p) for p in e.absolute_path])
+    problems = [(str(e.absolute_path[0]) if e.absolute_path else None, m) for e in errors for m in _messages(e)]
     resolved: dict = {}
-    for section in raw:
-        if section not in SCHEMA:
-            close = get_close_matches(section, list(SCHEMA), n=1)
-            problems.append(f"unknown section [{section}]" + (f"; did you mean [{close[0]}]?" if close else
-                                                              f"; allowed: {', '.join(SCHEMA)}"))
     for section, fields in SCHEMA.items():
-        given = raw.get(section, {})
-        if not isinstance(given, dict):
-            problems.append(f"[{section}] must be a table of keys, got {given!r}")
-            continue
+        given = raw.get(section, {}) if isinstance(raw.get(section, {}), dict) else {}
         out = {}
-        for key, value in given.items():
-            if key not in fields:
-                close = get_close_matches(key, list(fields), n=1)
-                problems.append(f"[{section}] unknown key {key!r}" + (f"; did you mean {close[0]!r}?" if close else
-                                                                      f"; allowed: {', '.join(fields)}"))
-                continue
-            out[key] = _check_type(section, key, value, fields[key], problems)
         for key, spec in fields.items():
-            if key not in out:
-                if spec.required:
-                    problems.append(f"[{section}] {key} is missing ({spec.description}, unit {spec.unit})")
-                out[key] = copy.deepcopy(spec.default)
+            value = copy.deepcopy(given[key]) if key in given else copy.deepcopy(spec.default)
+            if _kinds(spec) == (float,) and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            if _kinds(spec) == (int,) and isinstance(value, float) and value.is_integer():
+                value = int(value)
+            out[key] = value
         resolved[section] = out
     if resolved["line"]["file"] is None and resolved["line"]["sections"] is None:
-        problems.append("[line] needs either file = \"line.csv\" or sections = [...]")
-    if problems:
-        raise ConfigError(f"{where}: {len(problems)} problem(s):\n  - " + "\n  - ".join(problems))
-    return resolved
+        problems.append(("line", "[line] needs either file = \"line.csv\" or sections = [...]"))
+    return resolved, problems
+
+
+def _check_value(section: str, key: str, value):
+    """One value against its key's schema (for `Case.with_values`); returns it in the declared type."""
+    raw = {"line": {"file": "-"}}  # the cross-key check of [line] needs one of its two keys
+    raw.setdefault(section, {})[key] = value
+    return validate(raw, f"{section}.{key}")[section][key]
 
 
 def _split_path(path: str) -> tuple[str, str]:
@@ -244,14 +309,45 @@ class Case:
             raise ConfigError(f"{path}: not valid TOML: {exc}") from None
         for assignment in overrides:
             _set_override(raw, assignment)
-        settings = validate(raw, str(path))
+        settings, problems = _validated(raw)
         # files named relative to the case resolve against its folder; the resolved case keeps them
         # absolute so that it re-runs from any results folder
         for section, key in FILE_KEYS:
             value = settings[section][key]
             if value and (path.parent / value).is_file():
                 settings[section][key] = str((path.parent / value).resolve())
-        return cls(settings, path.parent, path)
+        case = cls(settings, path.parent, path)
+        case.check(str(path), problems)
+        return case
+
+    def check(self, where: str = "case", problems=()) -> None:
+        """Build what the case names (vehicle, profiles, line, wear law, limits) and report every part
+        that cannot be built, with the schema's ``problems``, at once: a typo in a key, a string for a
+        number, a missing profile file, a negative section length. Parts whose section already has a
+        schema problem are not built (their errors would only repeat it)."""
+        from railwear.profiles import load_profile
+
+        messages = [m for _, m in problems]
+        broken = {section for section, _ in problems}
+        for key in ("wheel", "wheel_left", "rail", "rail_left"):  # each file on its own, whatever else is wrong
+            name = self.settings["profiles"].get(key)
+            if isinstance(name, str):
+                try:
+                    load_profile(self._file(name), kind="rail" if key.startswith("rail") else "wheel")
+                except RailwearError as exc:
+                    messages.append(f"[profiles] {key}: {exc}")
+                    broken.add("profiles")
+        parts = (("vehicle", self.vehicle), ("profiles", self.pair), ("line", self.line), ("wear", self.wear_law),
+                 ("limits", self.limits))
+        for section, build in parts:
+            if section in broken:
+                continue
+            try:
+                build()
+            except RailwearError as exc:
+                messages.append(f"[{section}] {exc}")
+        if messages:
+            raise ConfigError(f"{where}: {len(messages)} problem(s):\n  - " + "\n  - ".join(messages))
 
     def _file(self, name: str) -> str:
         candidate = self.folder / name
@@ -330,12 +426,9 @@ class Case:
     def with_values(self, values: dict) -> "Case":
         """A copy with ``{"section.key": value}`` set, each checked against the schema (type, bounds)."""
         settings = copy.deepcopy(self.settings)
-        problems: list[str] = []
         for path, value in values.items():
             section, key = _split_path(path)
-            settings[section][key] = _check_type(section, key, value, SCHEMA[section][key], problems)
-        if problems:
-            raise ConfigError("; ".join(problems))
+            settings[section][key] = _check_value(section, key, value)
         return Case(settings, self.folder, self.path)
 
     def mileage_prediction(self, *, fidelity: str = "wear", workers=None, folder=None, progress=None):
@@ -383,3 +476,45 @@ def _toml_value(value) -> str:
     if isinstance(value, dict):
         return "{" + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items() if v is not None) + "}"
     raise ConfigError(f"cannot write {value!r} to TOML")
+
+
+# --------------------------------------------------------------------------- documentation from the schema
+
+def _bounds(spec: Field) -> str:
+    return "" if spec.lo is None else f"{spec.lo:g} .. {spec.hi:g}"
+
+
+def schema_markdown() -> str:
+    """The case-file reference as Markdown tables, one per section (docs/case-reference.md)."""
+    lines = ["# Case file reference", "",
+             "Generated from `railwear.io.case.SCHEMA` by `railwear schema --markdown`; do not edit by hand.",
+             "Engineering units appear only in key names that say so; everything is converted to SI inside.",
+             "Relative file paths resolve against the case file's folder.", ""]
+    for section, fields in SCHEMA.items():
+        lines += [f"## [{section}]", "", "| key | type | unit | default | allowed | description | reference |",
+                  "|---|---|---|---|---|---|---|"]
+        for key, spec in fields.items():
+            kinds = " or ".join(k.__name__ for k in _kinds(spec))
+            default = "(required)" if spec.required else ("-" if spec.default is None else f"`{_toml_value(spec.default)}`")
+            lines.append(f"| `{key}` | {kinds} | {spec.unit} | {default} | {_bounds(spec)} | {spec.description} | "
+                         f"{spec.reference} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def commented_case(settings: dict, header: str) -> str:
+    """A case file with every key and, above it, its meaning, unit, bounds and reference as comments."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()] + [""]
+    for section, fields in SCHEMA.items():
+        lines.append(f"[{section}]")
+        for key, spec in fields.items():
+            note = f"{spec.description} [{spec.unit}]"
+            if spec.lo is not None:
+                note += f", allowed {_bounds(spec)}"
+            if spec.reference:
+                note += f"; {spec.reference}"
+            lines.append(f"# {note}")
+            value = settings[section].get(key)
+            lines.append(f"# {key} = (not set)" if value is None else f"{key} = {_toml_value(value)}")
+        lines.append("")
+    return "\n".join(lines)

@@ -119,6 +119,7 @@ class MileageResult:
     success: bool = True
     message: str = ""
     mass_errors: list = field(default_factory=list)
+    limits: WearLimits | None = None      # the limits the run checked
 
     def summary(self) -> dict:
         return {
@@ -385,7 +386,8 @@ class MileagePrediction:
                    else f"no wear limit within {self.max_stages} stages ({stage_distance[-1] / 1e3:.0f} km)")
         return MileageResult(mileage, limit, wheel, np.asarray(stage_distance), profiles, wear_list,
                              np.asarray(passes), measures, bins, names, timing, time.perf_counter() - start_time,
-                             success=result_limit is not None, message=message, mass_errors=mass_errors)
+                             success=result_limit is not None, message=message, mass_errors=mass_errors,
+                             limits=self.limits)
 
     # ------------------------------------------------------------------ helpers
     @staticmethod

@@ -92,7 +92,7 @@ def check_bounds(names, lower, upper, start) -> tuple[np.ndarray, np.ndarray, np
 
 
 def maximize(evaluate, names, lower, upper, start, *, fd_step: float = 0.05, initial_step: float = 0.25,
-             min_step: float = 0.02, max_step: float = 0.5, noise: float = 0.0, gradient_tolerance: float = 1e-6,
+             min_step: float = 0.05, max_step: float = 0.5, noise: float = 0.0, gradient_tolerance: float = 1e-6,
              max_iterations: int = 8, max_evaluations: int = 40, callback=None) -> GradientResult:
     """Maximise ``f(x)`` over the box ``lower <= x <= upper`` by the method of gradients (module docstring).
 

@@ -14,7 +14,7 @@ One evaluation of a design (`evaluate_design`, run in a worker):
    the mileage is interpolated at the limit crossing, so that the objective is smooth in the design.
 
 The objective of the method of gradients (railwear.optimize.gradient) is ln(mileage): its gradient is the
-relative change of mileage, the same scale at 40 000 km and at 500 000 km. Every evaluation is stored in
+relative change of mileage, the same scale at 40 000 km and at 700 000 km. Every evaluation is stored in
 the cache folder under a key hashed from the resolved inputs (settings with the contents of the files
 they name, fidelity, railwear version): a study started again resumes without repeating finished
 evaluations, and a design already computed (the start is also a point of the map) is not computed again.

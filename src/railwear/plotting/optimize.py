@@ -19,6 +19,8 @@ def plot_optimization_map(result) -> Figure:
     """Fig. 8: mileage [km] over the map's grid (log colour scale), every evaluation, the accepted path."""
     fig = Figure(figsize=(7, 5.5))
     ax = fig.add_subplot()
+    if len(result.variables) == 1:
+        return _plot_line_map(fig, ax, result)
     vx, vy = result.variables[0], result.variables[1]
     gx, gy = (np.asarray(g) for g in result.grid[:2])
     mileage = np.array([np.nan if r.get("mileage_km") is None else r["mileage_km"] for r in result.grid_records])
@@ -53,6 +55,24 @@ def plot_optimization_map(result) -> Figure:
     ax.set_ylim(vy.lower, vy.upper)
     ax.legend(fontsize=7, loc="upper right")
     ax.set_title("optimisation of the axlebox-guidance stiffnesses (seed Fig. 8)", fontsize=9)
+    return fig
+
+
+def _plot_line_map(fig, ax, result) -> Figure:
+    """Fig. 8 for one design variable: mileage over the grid, the evaluations and the path."""
+    v = result.variables[0]
+    grid = [(r["values"][v.path], r["mileage_km"]) for r in result.grid_records if r.get("mileage_km")]
+    if grid:
+        ax.semilogy(*zip(*grid), "o-", color="0.5", label="map")
+    points = [(e["values"][v.path], e["mileage_km"]) for e in result.evaluations
+              if e["purpose"] != "map" and e.get("mileage_km")]
+    ax.semilogy(*zip(*points), ".", color="k", label="evaluations of the method")
+    ax.semilogy(result.optimum["values"][v.path], result.optimum["mileage_km"], "*", color="red", ms=14,
+                label=f"optimum (gain {result.gain:.2f})")
+    ax.set_xlabel(_label(v))
+    ax.set_ylabel("mileage [km] (optimisation fidelity)")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7)
     return fig
 
 

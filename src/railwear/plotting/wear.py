@@ -67,13 +67,13 @@ def plot_mileage_vs_wear(result) -> Figure:
     """Fig. 7: distance run as a function of the tread wear's distance to its limit (-5 mm .. 0)."""
     fig = Figure(figsize=(6, 4))
     ax = fig.add_subplot()
-    limit = 5.0
+    limit = result.limits.radial_tread_wear * 1e3 if getattr(result, "limits", None) else 5.0
     for k, name in enumerate(("wheelset 1 right", "wheelset 1 left", "wheelset 2 right", "wheelset 2 left",
                               "wheelset 3 right", "wheelset 3 left", "wheelset 4 right", "wheelset 4 left")):
         wear = np.array([m[k]["radial tread wear [m]"] for m in result.measures]) * 1e3
         ax.plot(wear - limit, result.stage_distance / 1e3, marker="o", ms=2, lw=0.8, label=name)
     ax.axvline(0.0, color="k", lw=0.6)
-    ax.set_xlabel("radial tread wear minus its 5 mm limit [mm]")
+    ax.set_xlabel(f"radial tread wear minus its {limit:g} mm limit [mm]")
     ax.set_ylabel("distance run [km]")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=6, ncol=2)

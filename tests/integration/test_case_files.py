@@ -1,0 +1,80 @@
+"""Case files as a user meets them: the schema and its generated reference, `railwear init`, a broken case
+file, the new user's first run."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from jsonschema import Draft202012Validator
+
+from railwear.cli import main
+from railwear.io.case import Case, json_schema, schema_markdown
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+
+
+def test_case_reference_in_docs_is_generated_from_the_schema():
+    """The one schema is the source of truth: the reference in docs must be what it generates today."""
+    assert (DOCS / "case-reference.md").read_text(encoding="utf-8").strip() == schema_markdown().strip(), \
+        "docs/case-reference.md is stale: run `railwear schema --markdown > docs/case-reference.md`"
+
+
+def test_json_schema_is_valid_and_carries_units(capsys):
+    Draft202012Validator.check_schema(json_schema())
+    assert main(["schema", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    gauge = printed["properties"]["profiles"]["properties"]["gauge_mm"]
+    assert gauge["x-unit"] == "mm" and gauge["minimum"] == 900.0 and gauge["type"] == "number"
+
+
+def test_broken_case_gives_one_message_per_problem_and_exit_2(tmp_path, capsys):
+    case = tmp_path / "broken.toml"
+    case.write_text('[vehicle]\nprimary_lateral_stifness_kN_per_mm = 3.0\n'
+                    '[profiles]\ngauge_mm = "wide"\nwheel = "my_worn_wheel.csv"\n'
+                    '[line]\nsections = [{kind = "straight", length_m = -5.0, speed_kmh = 70.0}]\n')
+    assert main(["mileage", str(case), "--out", str(tmp_path / "out")]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "4 problem(s)" in err
+    assert "[vehicle] unknown key 'primary_lateral_stifness_kN_per_mm'; did you mean " \
+           "'primary_lateral_stiffness_kN_per_mm'?" in err
+    assert "[profiles] gauge_mm = 'wide': must be a float" in err and "unit mm" in err
+    assert "[profiles] wheel: profile file 'my_worn_wheel.csv' not found" in err
+    assert "length=-5.0 m must be > 0" in err
+    assert "Traceback" not in err
+
+
+def test_out_of_range_value_names_bounds_and_unit(capsys):
+    assert main(["stability", "default", "--set", "profiles.gauge_mm=2000"]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "[profiles] gauge_mm = 2000 mm is outside the allowed 900..1800 mm" in err
+
+
+def test_new_user_init_edit_one_stiffness_run_and_open_the_report(tmp_path, capsys, monkeypatch):
+    """From `railwear init` to a report, as the README tells a new user (a one-stage mileage run on a
+    shortened line keeps it quick; everything else is the packaged default case)."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["init", "mycase"]) == 0
+    assert "written mycase/case.toml" in " ".join(capsys.readouterr().out.split())
+    text = Path("mycase/case.toml").read_text()
+    assert "# axlebox guidance longitudinal stiffness s_x, per axlebox [kN/mm], allowed 0.1 .. 100" in text
+    edited = text.replace("primary_longitudinal_stiffness_kN_per_mm = 4.0",
+                          "primary_longitudinal_stiffness_kN_per_mm = 2.5")
+    assert edited != text
+    Path("mycase/case.toml").write_text(edited)
+    case = Case.load("mycase/case.toml")
+    default = Case.load("default")
+    assert case.settings["vehicle"]["primary_longitudinal_stiffness_kN_per_mm"] == 2.5
+    assert case.settings["wear"] == dict(default.settings["wear"])  # the rest is the default case
+    assert case.line().length == default.line().length  # its own copy of the line, found relative to it
+    code = main(["mileage", "mycase/case.toml", "--out", "results/mycase", "--set", "wear.max_stages=1",
+                 "--set", "wear.section_length_max_m=100", "--set", "wear.wear_step_mm=2"])
+    assert code == 1  # no limit within one stage: said, not an error
+    assert "report results/mycase/report.html" in " ".join(capsys.readouterr().out.split())
+    assert Path("results/mycase/report.html").is_file()
+    resolved = Case.load("results/mycase/case.toml")
+    assert resolved.settings["vehicle"]["primary_longitudinal_stiffness_kN_per_mm"] == 2.5
+    # init does not overwrite a case by accident
+    assert main(["init", "mycase"]) == 2
+    assert "exists; use another folder or --force" in " ".join(capsys.readouterr().err.split())

@@ -89,7 +89,8 @@ def test_small_study_runs_and_writes_its_folder(serial_result):
 
 
 def test_local_processes_and_a_dask_cluster_give_the_same_study_bit_for_bit(small_case, serial_result, tmp_path):
-    """The same inputs give the same evaluations whichever executor runs them and on how many workers."""
+    """The same inputs give the same evaluations whichever executor runs them and on how many workers (on
+    a fresh clone the numba cache is cold, so this also checks railwear._compiled)."""
     reference = _fingerprint(serial_result[0])
     local = _run(small_case, LocalExecutor(2), tmp_path / "local")
     assert _fingerprint(local) == reference

@@ -78,3 +78,28 @@ def test_new_user_init_edit_one_stiffness_run_and_open_the_report(tmp_path, caps
     # init does not overwrite a case by accident
     assert main(["init", "mycase"]) == 2
     assert "exists; use another folder or --force" in " ".join(capsys.readouterr().err.split())
+
+
+def test_any_numeric_vehicle_parameter_can_be_set_and_be_a_design_variable(tmp_path):
+    """`[vehicle] parameters` reaches every float of Vehicle (SI); `vehicle.parameters.NAME` is a design path."""
+    from railwear.errors import ConfigError
+    from railwear.optimize.study import design_variables
+
+    case_file = tmp_path / "case.toml"
+    case_file.write_text('[line]\nfile = "' + str(Case.load("default").settings["line"]["file"]) + '"\n'
+                         '[vehicle]\nparameters = {secondary_yaw_stiffness = 1.5e6, yaw_damping = 2.0e4}\n')
+    case = Case.load(case_file)
+    vehicle = case.vehicle()
+    assert vehicle.secondary_yaw_stiffness == 1.5e6 and vehicle.yaw_damping == 2.0e4
+    assert "parameters = {secondary_yaw_stiffness = 1500000.0, yaw_damping = 20000.0}" in case.resolved_toml()
+    study = case.with_values({"optimize.variables": ["vehicle.parameters.secondary_yaw_stiffness"],
+                              "optimize.lower": [1e5], "optimize.upper": [1e7], "optimize.start": [1.5e6]})
+    (variable,) = design_variables(study)
+    assert variable.unit == "SI"
+    moved = study.with_values({"vehicle.parameters.secondary_yaw_stiffness": 3e6})
+    assert moved.vehicle().secondary_yaw_stiffness == 3e6 and moved.vehicle().yaw_damping == 2.0e4
+    with pytest.raises(ConfigError, match="did you mean 'secondary_yaw_stiffness'"):
+        study.with_values({"vehicle.parameters.secondary_yaw_stifness": 3e6})
+    case_file.write_text(case_file.read_text().replace("yaw_damping", "yaw_dampng"))
+    with pytest.raises(ConfigError, match="'yaw_dampng' is not a numeric Vehicle parameter; did you mean 'yaw_damping'"):
+        Case.load(case_file)

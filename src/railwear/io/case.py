@@ -55,6 +55,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                           reference="Iwnicki 1998, Manchester benchmarks"),
         "track_damping_kNs_per_m": Field(float, "kN s/m", 240.0, "lateral track damping per rail", 0.0, 1e4,
                                          reference="Iwnicki 1998, Manchester benchmarks"),
+        "parameters": Field(dict, "SI", None, "further numeric parameters of railwear.vehicle.model.Vehicle by "
+                            "name, in SI units, e.g. {secondary_yaw_stiffness = 1.0e6} [N m/rad]; a design "
+                            "variable as vehicle.parameters.NAME"),
     },
     "profiles": {
         "wheel": Field(str, "-", "S1002", "wheel profile: built-in name or file (right wheel; left too unless wheel_left)"),
@@ -151,7 +154,7 @@ FILE_KEYS = (("line", "file"), ("irregularity", "file"), ("profiles", "wheel"), 
              ("profiles", "rail"), ("profiles", "rail_left"))
 
 
-_JSON_TYPES = {float: "number", int: "integer", str: "string", bool: "boolean", list: "array"}
+_JSON_TYPES = {float: "number", int: "integer", str: "string", bool: "boolean", list: "array", dict: "object"}
 
 
 def _kinds(spec: Field) -> tuple:
@@ -253,9 +256,24 @@ def _check_value(section: str, key: str, value):
     return validate(raw, f"{section}.{key}")[section][key]
 
 
+def vehicle_parameter_names() -> list[str]:
+    """The float parameters of `Vehicle` that ``[vehicle] parameters`` may set (SI units)."""
+    from dataclasses import fields
+
+    from railwear.vehicle.model import Vehicle
+
+    return [f.name for f in fields(Vehicle) if f.type in ("float", float)]
+
+
 def _split_path(path: str) -> tuple[str, str]:
-    """``"section.key"`` -> (section, key), with a "did you mean" for unknown ones."""
+    """``"section.key"`` -> (section, key), with a "did you mean" for unknown ones; ``vehicle.parameters.NAME``
+    -> ("vehicle", "parameters.NAME") for a numeric Vehicle parameter."""
     parts = str(path).split(".")
+    if len(parts) == 3 and parts[:2] == ["vehicle", "parameters"]:
+        names = vehicle_parameter_names()
+        if parts[2] not in names:
+            raise ConfigError(f"{path!r}: {parts[2]!r} is not a numeric Vehicle parameter" + _did_you_mean(parts[2], names))
+        return "vehicle", f"parameters.{parts[2]}"
     if len(parts) != 2:
         raise ConfigError(f"{path!r}: a case key path is section.key, e.g. vehicle.primary_lateral_stiffness_kN_per_mm")
     section, key = parts
@@ -368,8 +386,17 @@ class Case:
         vehicle = builders[v["name"]](v["primary_longitudinal_stiffness_kN_per_mm"] * 1e6,
                                       v["primary_lateral_stiffness_kN_per_mm"] * 1e6)
         track = TrackParameters(v["track_mass_kg"], v["track_stiffness_MN_per_m"] * 1e6, v["track_damping_kNs_per_m"] * 1e3)
-        return replace(vehicle, friction_coefficient=v["friction_coefficient"],
-                       flange_friction_coefficient=v["flange_friction_coefficient"], track=track)
+        vehicle = replace(vehicle, friction_coefficient=v["friction_coefficient"],
+                          flange_friction_coefficient=v["flange_friction_coefficient"], track=track)
+        extra = v.get("parameters") or {}
+        allowed = vehicle_parameter_names()
+        for name, value in extra.items():
+            if name not in allowed:
+                raise ConfigError(f"[vehicle] parameters: {name!r} is not a numeric Vehicle parameter"
+                                  + _did_you_mean(name, allowed))
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"[vehicle] parameters: {name} = {value!r} must be a number (SI units)")
+        return replace(vehicle, **{name: float(value) for name, value in extra.items()})
 
     def pair(self):
         from railwear.contact.geometry import WheelRailPair
@@ -428,7 +455,13 @@ class Case:
         settings = copy.deepcopy(self.settings)
         for path, value in values.items():
             section, key = _split_path(path)
-            settings[section][key] = _check_value(section, key, value)
+            if key.startswith("parameters."):
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise ConfigError(f"{path} = {value!r} must be a number (SI units)")
+                settings["vehicle"]["parameters"] = dict(settings["vehicle"]["parameters"] or {},
+                                                         **{key.split(".", 1)[1]: float(value)})
+            else:
+                settings[section][key] = _check_value(section, key, value)
         return Case(settings, self.folder, self.path)
 
     def mileage_prediction(self, *, fidelity: str = "wear", workers=None, folder=None, progress=None):

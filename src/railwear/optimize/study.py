@@ -29,6 +29,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -74,6 +75,9 @@ def design_variables(case: Case) -> list[DesignVariable]:
     specs = []
     for path in paths:
         section, key = _split_path(path)
+        if key.startswith("parameters."):  # a Vehicle parameter in SI, no schema bounds
+            specs.append(SimpleNamespace(kind=float, unit="SI", lo=None, hi=None))
+            continue
         spec = SCHEMA[section][key]
         if spec.kind is not float:
             raise ConfigError(f"[optimize] variable {path!r} is not a number key ({spec.description})")

@@ -188,10 +188,15 @@ def _run_contact_study(pair, out_dir, as_json):
 @click.option("--with-roll", is_flag=True,
               help="Rigid wheelset whose roll makes both wheels touch, instead of each wheel on its own rail.")
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON result to stdout.")
-def conicity(amplitudes_mm, with_roll, as_json, **pair_options):
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/conicity", show_default=True,
+              help="Results folder.")
+def conicity(amplitudes_mm, with_roll, as_json, out_dir, **pair_options):
     """Equivalent conicity by EN 15302 (non-linear Klingel equation from the Delta r curve)."""
     from railwear.contact.conicity import delta_r_curve, equivalent_conicity
+    from railwear.io.results import Stopwatch
+    from railwear.plotting import plot_delta_r, save_figure
 
+    clock = Stopwatch()
     amplitudes = _mm_list(amplitudes_mm, "--amplitudes-mm")
     pair = _make_pair(**pair_options)
     half_width = max(0.0075, 1.25 * max(amplitudes))
@@ -207,6 +212,21 @@ def conicity(amplitudes_mm, with_roll, as_json, **pair_options):
               "back_to_back_mm": pair.flange_back_spacing * 1e3,
               "wheel_diameter_mm": [pair.wheel_radius_right * 2e3, pair.wheel_radius_left * 2e3],
               "delta_r_at_amplitude_mm": [round(float(np.interp(a, y, dr)) * 1e3, 6) for a in amplitudes]}
+    folder = Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "summary.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
+    with (folder / "conicity.csv").open("w", encoding="utf-8") as f:
+        f.write(f"# equivalent conicity, {result['method']}\n")
+        f.write("amplitude [mm],equivalent conicity tan(gamma_e) [-],Delta r at the amplitude [mm]\n")
+        for a, c, d in zip(result["amplitude_mm"], result["equivalent_conicity"], result["delta_r_at_amplitude_mm"]):
+            f.write(f"{a:g},{c:.6f},{d:.6f}\n")
+    with (folder / "delta_r.csv").open("w", encoding="utf-8") as f:
+        f.write("wheelset lateral shift y [mm],rolling radius difference Delta r [mm]\n")
+        for yi, di in zip(y, dr):
+            f.write(f"{yi * 1e3:.4f},{di * 1e3:.6f}\n")
+    save_figure(plot_delta_r({f"{pair.wheel_right.name} on {pair.rail_right.name}": (y, dr)}), folder / "delta_r")
+    report = _finish(folder, "conicity", clock, extra={"pair": pair.describe()})
+    result = dict(result, results_folder=str(folder), report=str(report))
     if as_json:
         _print_json(result)
         return
@@ -217,6 +237,7 @@ def conicity(amplitudes_mm, with_roll, as_json, **pair_options):
     for a, c, d in zip(result["amplitude_mm"], result["equivalent_conicity"], result["delta_r_at_amplitude_mm"]):
         table.add_row(f"{a:g}", f"{c:.4f}", f"{d:.4f}")
     Console().print(table)
+    Console().print(f"report {report}", highlight=False)
 
 
 # --------------------------------------------------------------------------- simulate / stability

@@ -13,12 +13,14 @@ from railwear.cli import main
 EN15302 = data.path("reference/en15302")
 
 
-def test_conicity_json_for_en15302_case_e2(capsys):
+def test_conicity_json_for_en15302_case_e2(capsys, tmp_path):
     code = main(["conicity", "--wheel", str(EN15302 / "RUIC519B.csv"), "--rail", str(EN15302 / "SUIC519A.csv"),
-                 "--inclination", "none", "--rail-placement", "wheel-frame", "--json"])
+                 "--inclination", "none", "--rail-placement", "wheel-frame", "--json", "--out", str(tmp_path)])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert out["amplitude_mm"] == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+    for name in ("summary.json", "conicity.csv", "delta_r.csv", "delta_r.png", "metadata.json", "report.html"):
+        assert (tmp_path / name).is_file(), name
     reference = {float(r[0]): float(r[1]) for r in
                  data.read_commented_csv("reference/en15302/E2_tan_gamma_e.csv")[2]}
     for amplitude, value in zip(out["amplitude_mm"], out["equivalent_conicity"]):
@@ -27,10 +29,10 @@ def test_conicity_json_for_en15302_case_e2(capsys):
         assert abs(value - ref) <= min(0.05, 0.5 * ref), (amplitude, value, ref)
 
 
-def test_conicity_left_wheel_differs(capsys):
+def test_conicity_left_wheel_differs(capsys, tmp_path):
     """A smaller left wheel shifts Delta r by the radius difference: conicity stays defined."""
     code = main(["conicity", "--wheel", "S1002", "--rail", "54E1", "--wheel-diameter-left-mm", "918",
-                 "--amplitudes-mm", "3", "--json"])
+                 "--amplitudes-mm", "3", "--json", "--out", str(tmp_path)])
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     assert out["wheel_diameter_mm"] == [920.0, 918.0]

@@ -7,10 +7,12 @@ a freshly compiled kernel and when it links cached ones). Measured on a one-stag
 amplifies such 1e-15 differences to about 1 % of mileage over 27 stages, and common random numbers
 across the designs of an optimisation need bitwise-identical results whichever process computes them.
 
-So the first computation of a fresh install runs `python -m railwear._compiled` in a child process,
+So the first import of a kernel module in a fresh install runs `python -m railwear._compiled` in a child,
 which exercises every entry point (contact tables, simulation, mileage stage, stability) and writes the
 cache; the calling process and all its workers then load the same machine code. Kernel signatures that
-the warm-up does not exercise are still compiled where they are first used.
+the warm-up does not exercise are still compiled where they are first used, and such an in-process
+compilation relinks the callees of the cached kernels too: callers must pass every argument (an omitted
+array default is a signature numba never finds in its cache).
 """
 
 from __future__ import annotations
@@ -21,16 +23,16 @@ import sys
 from pathlib import Path
 
 _IN_WARMUP = "RAILWEAR_COMPILING"
-_ready = False
+_state = {"ready": False, "busy": False}
 
 
 def _entry_kernels():
+    """The kernels called from Python (their callees are compiled and cached with them)."""
     from railwear.contact import _kernels as contact
     from railwear.dynamics import _kernels as dynamics
-    from railwear.wear import _kernels as wear
+    from railwear.wear import _kernels as wear  # noqa: F401 - imported so that its module check runs
 
-    return (contact.build_table, contact.lookup_wheel, dynamics.rhs, dynamics.integrate, wear.wear_rate,
-            wear.spread)
+    return (contact.build_table, dynamics.rhs, dynamics.integrate)
 
 
 def cached() -> bool:
@@ -50,16 +52,25 @@ def cached() -> bool:
 
 
 def ensure_cached() -> None:
-    """Compile the kernels in a child process unless the cache has them (once per process, cheap after)."""
-    global _ready
-    if _ready or os.environ.get(_IN_WARMUP):
+    """Compile the kernels in a child process unless the cache has them (once per process, cheap after).
+
+    Called when a kernel module is imported, before any kernel can run in this process."""
+    if _state["ready"] or _state["busy"] or os.environ.get(_IN_WARMUP):
         return
-    if not cached():
-        print("railwear: compiling the numba kernels once for this installation (about a minute) ...",
-              file=sys.stderr, flush=True)
-        subprocess.run([sys.executable, "-m", "railwear._compiled"], check=True,
-                       env=dict(os.environ, **{_IN_WARMUP: "1"}))
-    _ready = True
+    _state["busy"] = True  # importing the other kernel modules below calls this again
+    try:
+        try:
+            present = cached()
+        except AttributeError:  # a kernel module is still half imported; its own call at its end does this
+            return
+        if not present:
+            print("railwear: compiling the numba kernels once for this installation (about a minute) ...",
+                  file=sys.stderr, flush=True)
+            subprocess.run([sys.executable, "-m", "railwear._compiled"], check=True,
+                           env=dict(os.environ, **{_IN_WARMUP: "1"}))
+        _state["ready"] = True
+    finally:
+        _state["busy"] = False
 
 
 def _exercise() -> None:
@@ -74,8 +85,12 @@ def _exercise() -> None:
     from railwear.track.irregularity import IrregularitySpec, synthesize
     from railwear.track.line import curve_line
 
+    from railwear.contact.conicity import delta_r_curve
+
     pair = default_pair()
     ContactTable.build(pair)
+    for with_roll in (False, True):  # the direct contact search of `railwear conicity`
+        delta_r_curve(pair, y_max=0.002, with_roll=with_roll)
     line = curve_line(500.0, 0.08, 70 / 3.6, curve_length=60.0)
     irregularity = synthesize(IrregularitySpec(seed=1), line.length + 200.0)
     Simulation(line=line, pair=pair, irregularity=irregularity).run()

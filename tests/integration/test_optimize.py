@@ -171,3 +171,19 @@ def test_one_design_variable_study_with_its_map(small_case, tmp_path):
     result = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path).run()
     assert len(result.grid_records) == 2 and list(result.summary()["start"])[0] == "s_x_kN_per_mm"
     assert (tmp_path / "fig8_optimization_map.png").is_file()
+
+
+def test_simulation_and_stability_run_kernels_from_the_cache_only():
+    """No kernel signature of a simulation or a kick test may be compiled in this process: an in-process
+    compilation relinks the cached kernels' callees and changes the round-off of everything after it
+    (the source of the old 1 % mileage spread; railwear._compiled)."""
+    from railwear.dynamics import _kernels as K
+    from railwear.dynamics.simulation import Simulation
+    from railwear.dynamics.stability import StabilityAnalysis
+    from railwear.track.line import straight_line
+
+    before = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.rhs)}
+    Simulation(line=straight_line(120.0, 70 / 3.6)).run()
+    StabilityAnalysis(speeds=(50 / 3.6, 100 / 3.6), reference_speed=70 / 3.6).kick_test(50 / 3.6, distance=40.0)
+    after = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.rhs)}
+    assert after == before

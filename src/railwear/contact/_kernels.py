@@ -338,3 +338,10 @@ def lookup_wheel(values, y0, dy, psi0, dpsi, y, psi, side, out):
             out[region, q] = (w00 * a[region, q] + w01 * b[region, q]
                               + w10 * c[region, q] + w11 * d[region, q])
     return True
+
+
+# Every process runs this module's kernels as loaded from numba's cache, compiled once in a child process
+# (railwear._compiled): code compiled in-process rounds differently and would make results depend on it.
+from railwear._compiled import ensure_cached  # noqa: E402
+
+ensure_cached()

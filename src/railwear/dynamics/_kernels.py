@@ -510,3 +510,10 @@ def integrate(x0, h, n_steps, record_every, P, cx, cf, cn, dyn, line, irr, s_end
         if x[60] >= s_end:
             return STATUS_LINE_END, n_rec, step
     return STATUS_OK, n_rec, n_steps
+
+
+# Every process runs this module's kernels as loaded from numba's cache, compiled once in a child process
+# (railwear._compiled): code compiled in-process rounds differently and would make results depend on it.
+from railwear._compiled import ensure_cached  # noqa: E402
+
+ensure_cached()

@@ -301,7 +301,11 @@ class Simulation:
         out_x = np.zeros((n_out, x0.size))
         out_d = np.zeros((n_out, 8, K.N_DIAG))
         wall = time.perf_counter()
-        status, n_rec, steps = K.integrate(x0, h, n_steps, record_every, *model.args(), end, out_t, out_x, out_d)
+        # every argument given: an omitted array default makes a signature numba never finds in its cache,
+        # and compiling it in-process would relink the cached kernels' callees (railwear._compiled)
+        status, n_rec, steps = K.integrate(x0, h, n_steps, record_every, *model.args(), end, out_t, out_x, out_d,
+                                           False, 0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, np.zeros(2),
+                                           np.zeros((1, 8, 1)), np.zeros((1, 8, 1)), np.zeros((1, 8, 2)), 1)
         wall = time.perf_counter() - wall
         ok = status in (K.STATUS_OK, K.STATUS_LINE_END)
         message = STATUS_MESSAGES[int(status)]

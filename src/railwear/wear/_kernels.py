@@ -71,3 +71,10 @@ def spread(bin_y0, bin_width, centre, half_width, mass, row, angle, angle_row):
         j = min(max(i, 0), n - 1)
         row[j] += mass * part
         angle_row[j] += mass * part * angle
+
+
+# Every process runs this module's kernels as loaded from numba's cache, compiled once in a child process
+# (railwear._compiled): code compiled in-process rounds differently and would make results depend on it.
+from railwear._compiled import ensure_cached  # noqa: E402
+
+ensure_cached()

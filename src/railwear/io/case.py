@@ -43,6 +43,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "vehicle": {
         "name": Field(str, "-", "manchester_benchmark_vehicle1", "built-in vehicle parameter set"),
+        "source": Field(str, "-", None, "where the vehicle's parameters come from"),
         "primary_longitudinal_stiffness_kN_per_mm": Field(float, "kN/mm", 4.0,
                                                           "axlebox guidance longitudinal stiffness s_x, per axlebox", 0.1, 100.0),
         "primary_lateral_stiffness_kN_per_mm": Field(float, "kN/mm", 4.0,
@@ -60,6 +61,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
                             "variable as vehicle.parameters.NAME"),
     },
     "profiles": {
+        "name": Field(str, "-", None, "name of the wheel-rail pair"),
+        "source": Field(str, "-", None, "where the profiles come from (measurement, drawing, standard)"),
         "wheel": Field(str, "-", "S1002", "wheel profile: built-in name or file (right wheel; left too unless wheel_left)"),
         "wheel_left": Field(str, "-", None, "left wheel profile if it differs"),
         "rail": Field(str, "-", "54E1", "rail profile: built-in name or file"),
@@ -71,10 +74,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "line": {
         "name": Field(str, "-", "line", "name of the line"),
+        "source": Field(str, "-", None, "where the line data come from"),
         "file": Field(str, "-", None, "line CSV (kind,length_m,radius_m,cant_mm,speed_kmh,name)"),
         "sections": Field(list, "-", None, "list of sections {kind, length_m, radius_m, cant_mm, speed_kmh, name}"),
     },
     "irregularity": {
+        "name": Field(str, "-", None, "name of the irregularity description"),
+        "source": Field(str, "-", None, "where the spectra or the measurement come from"),
         "alignment": Field(str, "-", "ore_b176", "alignment spectrum: ore_b176, fra or none"),
         "alignment_level": Field((str, int), "-", "low", "low/high (ORE B176) or track class 5/6 (FRA)"),
         "gauge": Field(str, "-", "ore_b176", "gauge spectrum: ore_b176 or none"),
@@ -91,6 +97,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "wear": {
         "law": Field(str, "-", "energy", "wear law: energy (the seed) or usfd"),
+        "source": Field(str, "-", None, "where the wear law and its coefficients come from"),
         "tread_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: tread coefficient k_t", 1e-6, 1.0,
                                              reference="USFD mild regime, Braghin et al., Wear 261 (2006)"),
         "flange_coefficient_mg_per_Nm": Field(float, "mg/(N m)", 5.3e-3, "energy law: flange coefficient k_n", 1e-6, 1.0,
@@ -419,7 +426,7 @@ class Case:
         if not all(isinstance(r, dict) for r in ln["sections"]):
             raise ConfigError("[line] sections must be a list of tables {kind = ..., length_m = ..., ...}")
         records = [{"radius_m": None, "cant_mm": None, **r} for r in ln["sections"]]  # straights omit them
-        return Line.from_records(records, name=ln["name"], source=str(self.path))
+        return Line.from_records(records, name=ln["name"], source=ln["source"] or str(self.path))
 
     def irregularity(self, length: float):
         from railwear.track.irregularity import Irregularity, IrregularitySpec, synthesize

@@ -108,7 +108,10 @@ def input_key(case: Case) -> str:
         value = settings[section].get(key)
         if value and Path(value).is_file():
             settings[section][key] = "sha1:" + hashlib.sha1(Path(value).read_bytes()).hexdigest()
-    settings["case"] = {}  # name and source do not change the result
+    settings["case"] = {}  # names and sources do not change the result (the vehicle's name picks its data)
+    for section, values in settings.items():
+        for key in ("source",) + (("name",) if section in ("profiles", "line", "irregularity") else ()):
+            values.pop(key, None)
     settings["simulation"] = {}  # the time-history settings neither
     settings["optimize"] = {k: settings["optimize"][k] for k in EVALUATION_KEYS}  # the method's own keys neither
     text = json.dumps({"settings": settings, "railwear": __version__, "fidelity": "optimize"}, sort_keys=True)

@@ -458,7 +458,7 @@ def optimize(case_file, out_dir, cache_dir, map_points, workers, scheduler, dask
 def demo(ctx, out_dir, as_json, contact_only):
     """Run the packaged default case: the contact study of S1002 on 54E1 1:40, then the optimisation of the
     axlebox-guidance stiffnesses for maximum mileage on the default 30 km line, with its mileage map
-    (about 13 minutes on two cores)."""
+    (about 11 minutes on two cores)."""
     from railwear.contact.study import default_pair
 
     from railwear.report import build_report

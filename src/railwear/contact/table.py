@@ -96,9 +96,6 @@ class ContactTable:
             A node where a wheel finds no rail beneath it, or where the roll solve fails, naming y, psi
             and the reason.
         """
-        from railwear._compiled import ensure_cached
-
-        ensure_cached()  # one compiled version in every process (railwear._compiled)
         if support not in ("rigid", "tread"):
             raise ConfigError(f"support={support!r} is not allowed; use 'rigid' or 'tread'")
         y_grid = uniform_grid("y", y_range[0], y_range[1], y_step, "m")

@@ -286,9 +286,6 @@ class Simulation:
         return model, x0, end, speed
 
     def run(self) -> SimulationResult:
-        from railwear._compiled import ensure_cached
-
-        ensure_cached()  # one compiled version in every process (railwear._compiled)
         model, x0, end, speed = self.prepare()
         h = self.step or stable_step(model, speed)
         if not 0 < h <= 0.01:

@@ -150,9 +150,6 @@ class StabilityAnalysis:
         return Simulation(vehicle=self.vehicle, line=line, pair=self.pair, **kw)
 
     def run(self) -> StabilityResult:
-        from railwear._compiled import ensure_cached
-
-        ensure_cached()  # one compiled version in every process (railwear._compiled)
         speeds = np.asarray(self.speeds, dtype=float)
         if speeds.ndim != 1 or speeds.size < 2 or np.any(speeds <= 0) or np.any(np.diff(speeds) <= 0):
             raise ConfigError("speeds must be at least two increasing speeds > 0 m/s")

@@ -293,9 +293,6 @@ class MileagePrediction:
         return list(zip(starts, ends))
 
     def run(self) -> MileageResult:
-        from railwear._compiled import ensure_cached
-
-        ensure_cached()  # one compiled version in every process (railwear._compiled)
         vehicle, law = self._inputs()
         start_time = time.perf_counter()
         executor = LocalExecutor(self.workers) if (self.workers or 2) > 1 else SerialExecutor()

@@ -331,34 +331,32 @@ class StiffnessOptimization:
         counter = {"computed": 0}
 
         def evaluate_batch(xs, purposes, iteration):
-            tasks, records = [], [None] * len(xs)
-            for i, x in enumerate(xs):
+            keys, tasks = [], {}  # tasks by key: a design twice in one batch (trials clipped to one bound point) runs once
+            for x in xs:
                 values = {v.path: _rounded(x[j]) for j, v in enumerate(variables)}
                 key = input_key(case.with_values(values))
-                hit = known.get(key) or (cache.get(key) if cache else None)
-                if hit is not None:
-                    records[i] = dict(hit, cached=True)
-                else:
-                    tasks.append((i, {"settings": case.settings, "folder": str(case.folder), "values": values,
-                                      "key": key}))
+                keys.append(key)
+                if key not in known and cache and (hit := cache.get(key)) is not None:
+                    known[key] = hit
+                if key not in known and key not in tasks:
+                    tasks[key] = {"settings": case.settings, "folder": str(case.folder), "values": values, "key": key}
+            ready = len(xs) - len(tasks)
 
             def finished(index, record):
+                nonlocal ready
                 counter["computed"] += 1
                 if cache:
                     cache.put(record["key"], record)
                 known[record["key"]] = record
+                ready += 1
                 if self.progress:
-                    self.progress(len(evaluations) + counter["batch"] + 1, expected,
-                                  _describe(variables, record))
-                counter["batch"] += 1
+                    self.progress(len(evaluations) + ready, expected, _describe(variables, record))
 
-            counter["batch"] = sum(r is not None for r in records)
-            done = executor.map(evaluate_design, [t for _, t in tasks], on_result=finished) if tasks else []
-            for (i, _), record in zip(tasks, done):
-                records[i] = dict(record, cached=False)
+            if tasks:
+                executor.map(evaluate_design, list(tasks.values()), on_result=finished)
             out = []
-            for record, purpose in zip(records, purposes):
-                known[record["key"]] = {k: v for k, v in record.items() if k != "cached"}
+            for key, purpose in zip(keys, purposes):
+                record = dict(known[key], cached=key not in tasks)
                 evaluations.append(dict(record, purpose=purpose, iteration=iteration))
                 value = math.log(record["mileage_km"]) if record.get("mileage_km") else None
                 out.append((value, record["feasible"], {"record": record, "reason": record.get("reason", "")}))

@@ -78,30 +78,80 @@ def _straight_with_irregularities(length: float):
 
 
 def bench_real_time_factor() -> list[dict]:
-    """Real-time factor of the 30-DOF model with irregularities at 70 km/h, compiled RK4 vs solve_ivp twin."""
+    """Real-time factor of the 30-DOF model with irregularities at 70 km/h (recording every 10 ms) for each
+    compiled integrator at its default step, and the same model with scipy's solve_ivp on the NumPy twin."""
     from scipy.integrate import solve_ivp
 
     from railwear.dynamics.equations import rhs_numpy
-    from railwear.dynamics.simulation import Simulation
+    from railwear.dynamics.simulation import DEFAULT_METHOD, METHODS, Simulation
 
     line, irregularity = _straight_with_irregularities(2000.0)
-    sim = Simulation(line=line, irregularity=irregularity, start=20.0, end=2000.0)
-    sim.run()  # warm-up (compilation, contact table)
-    result = sim.run()
-    compiled = result.real_time_factor
-    model, x0, *_ = sim.prepare()
+    out, factors = [], {}
+    for method in METHODS:
+        sim = Simulation(line=line, irregularity=irregularity, start=20.0, end=2000.0, method=method)
+        sim.run()  # warm-up (contact table)
+        runs = [sim.run() for _ in range(3)]
+        best = max(runs, key=lambda r: r.real_time_factor)  # the least disturbed of three
+        factors[method] = best.real_time_factor
+        target = 300.0 if method == DEFAULT_METHOD else None
+        out.append({"name": f"real-time factor, 30 DOF + irregularities, 70 km/h, {method} at its "
+                            f"{best.step * 1e3:.2f} ms step (one core, best of 3)",
+                    "value": round(best.real_time_factor, 1), "unit": "x", "target": target,
+                    "ok": target is None or best.real_time_factor >= target})
+    model, x0, *_ = Simulation(line=line, irregularity=irregularity, start=20.0, end=2000.0).prepare()
     duration = 1.0  # simulated seconds for the slow reference
     start = time.perf_counter()
     solve_ivp(lambda t, x: rhs_numpy(x, model)[0], (0.0, duration), x0, method="RK45", rtol=1e-6, atol=1e-9)
     reference = duration / (time.perf_counter() - start)
-    return [
-        {"name": "real-time factor, 30 DOF + irregularities, 70 km/h, compiled RK4 (one core)",
-         "value": round(compiled, 1), "unit": "x", "target": 300.0, "ok": compiled >= 300.0},
+    out += [
         {"name": "real-time factor, same model, scipy solve_ivp RK45 on the NumPy twin",
          "value": round(reference, 4), "unit": "x", "target": None, "ok": True},
-        {"name": "speed-up of the compiled integrator over solve_ivp on the twin",
-         "value": round(compiled / reference, 1), "unit": "x", "target": None, "ok": True},
+        {"name": f"speed-up of the default integrator ({DEFAULT_METHOD}) over solve_ivp on the twin",
+         "value": round(factors[DEFAULT_METHOD] / reference, 1), "unit": "x", "target": None, "ok": True},
+        {"name": "speed-up of ros2 over rk4 (each at its default step)",
+         "value": round(factors["ros2"] / factors["rk4"], 2), "unit": "x", "target": None, "ok": True},
     ]
+    return out
+
+
+def bench_integrator_accuracy() -> list[dict]:
+    """Each integrator at its default step against RK4 at 0.25 ms (a quarter of its stable step), at 70 km/h
+    with ORE B176 low irregularities: largest error of a wheel's mean tread creep power (what the wear
+    model integrates) and of the leading wheelset's lateral motion (of its amplitude), on 980 m of
+    straight track and in a 600 m curve with 100 mm cant."""
+    from railwear.dynamics import _kernels as DK
+    from railwear.dynamics.simulation import METHODS, Simulation
+    from railwear.track.irregularity import IrregularitySpec, synthesize
+    from railwear.track.line import curve_line, straight_line
+
+    def power(result):
+        w = result.wheels
+        return -(w[..., DK.D_FX] * w[..., DK.D_GX] + w[..., DK.D_FY] * w[..., DK.D_GY]
+                 + w[..., DK.D_MZ] * w[..., DK.D_PHI]).mean(axis=0)
+
+    speed = 70 / 3.6
+    curve = curve_line(600.0, 0.10, speed, curve_length=600, transition_length=60)
+    cases = {"straight": (straight_line(1100.0, speed), 20.0, 1000.0),
+             "600 m curve": (curve, 100.0, curve.length - 50.0)}
+    out = []
+    for label, (line, start, end) in cases.items():
+        irregularity = synthesize(IrregularitySpec(seed=1), line.length)
+        run = lambda **kw: Simulation(line=line, irregularity=irregularity, start=start, end=end,  # noqa: E731
+                                      record_interval=0.002, **kw).run()
+        reference = run(method="rk4", step=0.25e-3)
+        p_ref, amplitude = power(reference), np.abs(reference.state[:, 6]).max()
+        for method in METHODS:
+            result = run(method=method)
+            error = float(np.abs(power(result) / p_ref - 1).max() * 100)
+            lateral = np.interp(reference.time, result.time, result.state[:, 6])
+            motion = float(np.abs(lateral - reference.state[:, 6]).max() / amplitude * 100)
+            out += [{"name": f"integrator accuracy, {label}: {method} at {result.step * 1e3:.2f} ms, largest "
+                             "error of a wheel's mean creep power", "value": round(error, 2), "unit": "%",
+                     "target": None, "ok": True},
+                    {"name": f"integrator accuracy, {label}: {method}, leading wheelset's lateral motion, "
+                             "largest error of its amplitude", "value": round(motion, 2), "unit": "%",
+                     "target": None, "ok": True}]
+    return out
 
 
 def bench_distance_scaling() -> list[dict]:
@@ -185,8 +235,8 @@ def bench_optimization() -> list[dict]:
     return out
 
 
-BENCHMARKS = (bench_table_build, bench_lookup, bench_real_time_factor, bench_distance_scaling, bench_mileage,
-              bench_optimization)
+BENCHMARKS = (bench_table_build, bench_lookup, bench_real_time_factor, bench_integrator_accuracy,
+              bench_distance_scaling, bench_mileage, bench_optimization)
 
 
 def main(argv=None) -> int:

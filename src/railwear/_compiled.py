@@ -13,6 +13,12 @@ cache; the calling process and all its workers then load the same machine code. 
 the warm-up does not exercise are still compiled where they are first used, and such an in-process
 compilation relinks the callees of the cached kernels too: callers must pass every argument (an omitted
 array default is a signature numba never finds in its cache).
+
+The same mechanism made results depend on which cached kernel a process loaded first: each kernel's
+cache holds its own, differently reassociated copy of the right-hand side, and the first one loaded
+served every later caller. The dynamics kernels are therefore compiled without fast-math (strict IEEE
+rounds alike in every context; tests/unit/test_rosenbrock.py checks two loading orders in fresh
+processes), and this warm-up keeps only the compile-once role for them.
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ def _entry_kernels():
     from railwear.dynamics import _kernels as dynamics
     from railwear.wear import _kernels as wear  # noqa: F401 - imported so that its module check runs
 
-    return (contact.build_table, dynamics.rhs, dynamics.integrate)
+    return (contact.build_table, dynamics.rhs, dynamics.integrate, dynamics.integrate_rosenbrock)
 
 
 def cached() -> bool:
@@ -93,8 +99,10 @@ def _exercise() -> None:
         delta_r_curve(pair, y_max=0.002, with_roll=with_roll)
     line = curve_line(500.0, 0.08, 70 / 3.6, curve_length=60.0)
     irregularity = synthesize(IrregularitySpec(seed=1), line.length + 200.0)
-    Simulation(line=line, pair=pair, irregularity=irregularity).run()
-    MileagePrediction(pair=pair, line=line, irregularity=irregularity, max_stages=1, workers=1).run()
+    for method in ("ros2", "rk4"):
+        Simulation(line=line, pair=pair, irregularity=irregularity, method=method).run()
+        MileagePrediction(pair=pair, line=line, irregularity=irregularity, max_stages=1, workers=1,
+                          method=method).run()
     analysis = StabilityAnalysis(pair=pair, speeds=tuple(np.array([50.0, 150.0]) / 3.6), reference_speed=70 / 3.6)
     analysis.run()
     analysis.kick_test(50 / 3.6, distance=50.0)

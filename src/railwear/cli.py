@@ -279,7 +279,8 @@ def simulate(case_file, out_dir, as_json, overrides):
     line = case.line()
     sim_cfg = case.settings["simulation"]
     sim = Simulation(vehicle=case.vehicle(), line=line, pair=case.pair(), irregularity=case.irregularity(line.length),
-                     start=sim_cfg["start_m"], end=sim_cfg["end_m"], record_interval=sim_cfg["record_interval_s"])
+                     start=sim_cfg["start_m"], end=sim_cfg["end_m"], record_interval=sim_cfg["record_interval_s"],
+                     method=case.integrator())
     with console.status("building the contact table and integrating ..."):
         result = sim.run()
     folder = Path(out_dir)
@@ -318,8 +319,8 @@ def stability(case_file, out_dir, as_json, overrides):
     speeds = np.arange(st["speed_min_kmh"], st["speed_max_kmh"] + 1e-9, st["speed_step_kmh"]) / 3.6
     line = case.line()
     reference = float(max(span.section.speed for span in line.spans()))
-    analysis = StabilityAnalysis(vehicle=case.vehicle(), pair=case.pair(), speeds=tuple(speeds),
-                                 amplitude=st["amplitude_mm"] * 1e-3, reference_speed=reference)
+    analysis = StabilityAnalysis(vehicle=case.vehicle(), pair=case.pair(), method=case.integrator(),
+                                 speeds=tuple(speeds), amplitude=st["amplitude_mm"] * 1e-3, reference_speed=reference)
     with console.status("eigenvalues over speed ..."):
         result = analysis.run()
         if st["kick_check"]:

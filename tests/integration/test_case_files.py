@@ -103,3 +103,13 @@ def test_any_numeric_vehicle_parameter_can_be_set_and_be_a_design_variable(tmp_p
     case_file.write_text(case_file.read_text().replace("yaw_damping", "yaw_dampng"))
     with pytest.raises(ConfigError, match="'yaw_dampng' is not a numeric Vehicle parameter; did you mean 'yaw_damping'"):
         Case.load(case_file)
+
+
+def test_integrator_key_picks_the_method_of_every_study_and_refuses_unknown_ones(capsys):
+    case = Case.load("default", ["simulation.integrator=rk4"])
+    assert case.integrator() == "rk4"
+    assert case.mileage_prediction().method == "rk4"
+    assert Case.load("default").mileage_prediction().method == "ros2"
+    assert main(["simulate", "default", "--set", "simulation.integrator=ros3", "--json"]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "[simulation] integrator='ros3' is not an integrator; allowed: ros2, rk4 (did you mean 'ros2'?)" in err

@@ -182,8 +182,8 @@ def test_simulation_and_stability_run_kernels_from_the_cache_only():
     from railwear.dynamics.stability import StabilityAnalysis
     from railwear.track.line import straight_line
 
-    before = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.rhs)}
+    before = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.integrate_rosenbrock, K.rhs)}
     Simulation(line=straight_line(120.0, 70 / 3.6)).run()
     StabilityAnalysis(speeds=(50 / 3.6, 100 / 3.6), reference_speed=70 / 3.6).kick_test(50 / 3.6, distance=40.0)
-    after = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.rhs)}
+    after = {k: sum(k.stats.cache_misses.values()) for k in (K.integrate, K.integrate_rosenbrock, K.rhs)}
     assert after == before

@@ -8,6 +8,11 @@ State ``x`` (61 values): 30 coordinates, 30 velocities, and the distance ``s`` [
 along the line. Parameters ``P`` (indices below), force curves as fixed-size rows, the contact table
 (``values`` and ``patch`` with layout [i_psi, i_y, side, region, quantity]), the line sampled on a
 uniform grid (curvature, its derivative, cant angle, speed) and the left/right irregularities.
+
+Two integrators share the right-hand side: :func:`integrate_rosenbrock`, linearly implicit Rosenbrock-W
+methods given by their tableau that treat the stiff creep damping of the wheelsets and track masses with
+an analytic Jacobian (see its docstring), and :func:`integrate`, explicit classical Runge-Kutta (RK4),
+which needs a step below the stability limit of those creep modes.
 """
 
 from __future__ import annotations
@@ -78,11 +83,24 @@ D = {short: i for i, (_, short) in enumerate(DIAG_NAMES)}
 (D_NT, D_FX, D_FY, D_GX, D_GY, D_PHI, D_A, D_B, D_WY, D_NF, D_FS, D_VS, D_WYF, D_Y, D_Q, D_PEN, D_R, D_ANG, D_BF,
  D_MZ, D_ANGF, D_AF) = range(N_DIAG)
 
-#: Fast-math without the no-NaN / no-infinity assumptions: a diverging state must still be caught by the
-#: finiteness check and by the table lookup's range test instead of reading outside the table.
-_SAFE_FASTMATH = {"reassoc", "contract", "nsz", "arcp", "afn"}
+#: No fast-math: with reassociation allowed, LLVM orders sums differently in each kernel that links the
+#: right-hand side, and which copy a process runs depended on which kernel it loaded first (a 1e-16
+#: difference that the wear loop amplifies); strict IEEE arithmetic rounds alike in every context, at
+#: 6-15 % of speed. (No-NaN / no-infinity assumptions would also hide a diverging state.)
+_SAFE_FASTMATH = set()
+#: Creepage [-] below which the Jacobian's saturation factor is taken at this creepage: where the
+#: friction limit is reached at creepages far below it (mu -> 0) the secant would flip between the
+#: linear coefficient and zero from one step to the next; at mu N = 24 kN the limit lies at 3e-3.
+JACOBIAN_CREEPAGE_FLOOR = 1e-4
 
 STATUS_OK, STATUS_OUTSIDE_TABLE, STATUS_FLANGE_CLIMB, STATUS_DIVERGED, STATUS_LINE_END = 0, 1, 2, 3, 4
+
+# per-wheel output of the right-hand side for the Rosenbrock Jacobian (8 wheels: 2 i + side):
+# creep damping coefficients eps f11 / V, eps f22 / V [N s/m], eps f23 / V [N s], lateral lever of the
+# contact point d [m], rolling radius r [m], longitudinal contact position x_c [m], cos(contact angle)
+# [-] and the flange penetration [m] (negative: the gap still open)
+J_F11, J_F22, J_F23, J_D, J_R, J_X, J_COS, J_PEN = range(8)
+N_JAC = 8
 
 
 @njit(cache=True, inline="always")
@@ -178,6 +196,20 @@ def _lookup(dyn, y0, dy, psi0, dpsi, y, psi, side, out):
 
 
 @njit(cache=True, inline="always")
+def _cbrt(x):
+    """Cube root of x >= 0 (0 for x <= 0) to a few ulp: exponent third by integer division of the bit
+    pattern, then two Halley steps (cubic convergence from the ~3 % first guess); half the time of the
+    libm call, which was a fifth of the right-hand side."""
+    if not x > 0.0:
+        return 0.0
+    y = np.int64(np.int64(np.float64(x).view(np.int64)) // 3 + 3071306043645493248).view(np.float64)
+    for _ in range(2):
+        y3 = y * y * y
+        y = y * (y3 + 2.0 * x) / (2.0 * y3 + x)
+    return y
+
+
+@njit(cache=True, inline="always")
 def _saturation(fx, fy, limit):
     """Factor that scales the linear creep force to the Shen-Hedrick-Elkins saturated one."""
     f = np.sqrt(fx * fx + fy * fy)
@@ -190,11 +222,12 @@ def _saturation(fx, fy, limit):
 
 
 @njit(cache=True, fastmath=_SAFE_FASTMATH, error_model="numpy")
-def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
+def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
     """Time derivative ``dx`` of the state ``x``; per-wheel diagnostics into ``diag``; returns a status.
 
     ``dyn`` holds one compact contact table per wheelset [wheelset, i_psi, i_y, side, N_DYN] (worn wheels
-    differ); ``cbuf`` (N_DYN,) is scratch space.
+    differ); ``cbuf`` (N_DYN,) is scratch space; ``jac`` (8, N_JAC) receives each wheel's creep damping
+    and flange penetration (J_* indices) for the Rosenbrock integrator.
     """
     for i in range(61):
         dx[i] = 0.0
@@ -276,6 +309,9 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
             y_rel = q[iy] - y_rail
             if not _lookup(dyn[w], P[TAB_Y0], P[TAB_DY], P[TAB_PSI0], P[TAB_DPSI], y_rel, q[ip], side, cbuf):
                 status = STATUS_OUTSIDE_TABLE
+                for j in range(N_JAC):
+                    jac[k, j] = 0.0
+                jac[k, J_PEN] = 1.0  # outside the table counts as contact: the RK4 path reports it
                 continue
             Qk = P[Q0] - sk * transfer
             # ---------------- flange contact: Hertzian normal force from the penetration, sliding friction
@@ -299,7 +335,7 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
                 vreg = np.sqrt(vxf * vxf + vyf * vyf + P[V_REG] * P[V_REG])
                 ffx = -P[MU_F] * n_f * vxf / vreg
                 ffy = -P[MU_F] * n_f * vyf / vreg
-                c = np.cbrt(hertz * n_f / cbuf[F_AB])
+                c = _cbrt(hertz * n_f / cbuf[F_AB])
                 b_f = cbuf[F_N] * c
                 a_f = cbuf[F_M] * c
                 if pen > P[CLIMB_LIMIT]:
@@ -314,7 +350,7 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
             n_t = (Qk - vert_f) * inv_cos_t
             if n_t < 0.0:
                 n_t = 0.0
-            c = np.cbrt(hertz * n_t / cbuf[T_AB])
+            c = _cbrt(hertz * n_t / cbuf[T_AB])
             a = cbuf[T_M] * c
             b = cbuf[T_N] * c
             ab = a * b
@@ -330,6 +366,10 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
             fy = -f22 * gy - f23 * phi
             mz = f23 * gy
             eps = _saturation(fx, fy, P[MU] * n_t)
+            # the Jacobian's secant: the same law at a force no smaller than that at the floor creepage
+            f_lin = np.sqrt(fx * fx + fy * fy)
+            f_floor = f11 * JACOBIAN_CREEPAGE_FLOOR
+            eps_jac = _saturation(f_lin if f_lin > f_floor else f_floor, 0.0, P[MU] * n_t)
             fx *= eps
             fy *= eps
             mz *= eps
@@ -342,6 +382,14 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
                        + cbuf[F_X] * sk * h_f + sk * mz * cos_t)
             Qf[ib] += -r_t * fx - r_f * ffx
             Qf[it] += -lateral - P[K_T] * q[it] - P[C_T] * v[it]
+            jac[k, J_F11] = eps_jac * f11 * inv_v
+            jac[k, J_F22] = eps_jac * f22 * inv_v
+            jac[k, J_F23] = eps_jac * f23 * inv_v
+            jac[k, J_D] = d_t
+            jac[k, J_R] = r_t
+            jac[k, J_X] = cbuf[T_X]
+            jac[k, J_COS] = cos_t
+            jac[k, J_PEN] = pen
             if not want_diag:
                 continue
             diag[k, D_NT] = n_t
@@ -380,14 +428,15 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, want_diag=True):
         iy = 2 * body
         Qf[iy] = (Qf[iy] - m * (V * V * kappa - g * cant)) / m
         Qf[iy + 1] = (Qf[iy + 1] - inertia * V * V * dk) / inertia
+    inv_mw, inv_iwz, inv_iwy, inv_mt = 1.0 / P[M_W], 1.0 / P[I_WZ], 1.0 / P[I_WY], 1.0 / P[M_T]
     for w in range(4):
         base = 6 + 4 * w
-        Qf[base] /= P[M_W]
-        Qf[base + 1] /= P[I_WZ]
-        Qf[base + 2] /= P[I_WY]
-        Qf[base + 3] /= P[M_W]
+        Qf[base] *= inv_mw
+        Qf[base + 1] *= inv_iwz
+        Qf[base + 2] *= inv_iwy
+        Qf[base + 3] *= inv_mw
     for it in range(22, 30):
-        Qf[it] /= P[M_T]
+        Qf[it] *= inv_mt
     for i in range(30):
         dx[i] = v[i]
     dx[60] = V
@@ -432,6 +481,28 @@ def _accumulate_wear(x, s_prev, h, P, diag, law_id, k_tread, k_flange, bin_y0, b
             work[sec, k, 1] += flange_work * ds
 
 
+@njit(cache=True, inline="always")
+def _rk4_step(x, h, k1, k2, k3, k4, tmp, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac):
+    """One classical Runge-Kutta step of ``h`` [s] from ``x`` (in place), ``k1`` = f(x) given.
+
+    Returns (worst status of the stage evaluations, whether the new state is finite)."""
+    n = x.shape[0]
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * h * k1[i]
+    st = rhs(tmp, k2, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac, False)
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * h * k2[i]
+    st = max(st, rhs(tmp, k3, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac, False))
+    for i in range(n):
+        tmp[i] = x[i] + h * k3[i]
+    st = max(st, rhs(tmp, k4, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac, False))
+    total = 0.0
+    for i in range(n):
+        x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        total += x[i]
+    return st, np.isfinite(total)  # any NaN or infinity makes the sum non-finite
+
+
 @njit(cache=True, fastmath=_SAFE_FASTMATH, error_model="numpy")
 def integrate(x0, h, n_steps, record_every, P, cx, cf, cn, dyn, line, irr, s_end,
               out_t, out_x, out_diag, accumulate=False, law_id=0, k_tread=0.0, k_flange=0.0, bin_y0=0.0,
@@ -458,9 +529,10 @@ def integrate(x0, h, n_steps, record_every, P, cx, cf, cn, dyn, line, irr, s_end
     diag = np.zeros((8, N_DIAG))
     scratch = np.zeros((8, N_DIAG))
     cbuf = np.empty(N_DYN)
+    jac = np.zeros((8, N_JAC))
     n_rec = 0
     t = 0.0
-    status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf)
+    status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
     out_t[0] = 0.0
     out_x[0, :] = x
     out_diag[0, :, :] = diag
@@ -469,37 +541,23 @@ def integrate(x0, h, n_steps, record_every, P, cx, cf, cn, dyn, line, irr, s_end
         return status, n_rec, 0
     s_prev = x[60]
     for step in range(1, n_steps + 1):
-        for i in range(n):
-            tmp[i] = x[i] + 0.5 * h * k1[i]
-        st = rhs(tmp, k2, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, False)
-        for i in range(n):
-            tmp[i] = x[i] + 0.5 * h * k2[i]
-        st = max(st, rhs(tmp, k3, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, False))
-        for i in range(n):
-            tmp[i] = x[i] + h * k3[i]
-        st = max(st, rhs(tmp, k4, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, False))
-        total = 0.0
-        for i in range(n):
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            total += x[i]
+        st, finite = _rk4_step(x, h, k1, k2, k3, k4, tmp, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac)
         t = step * h
-        if not np.isfinite(total):  # any NaN or infinity makes the sum non-finite
+        if not finite:
             return STATUS_DIVERGED, n_rec, step
         # diagnostics only where they are recorded or wear is accumulated
         record = step % record_every == 0
         wear_now = accumulate and step % wear_every == 0
-        status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, record or wear_now)
+        status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, record or wear_now)
         if wear_now and status == 0:
             _accumulate_wear(x, s_prev, h * wear_every, P, diag, law_id, k_tread, k_flange, bin_y0, bin_width,
                              acc_start, acc_end, sec_bounds, wear_mass, wear_angle, work)
             s_prev = x[60]
-        if status != 0 and not record:
-            status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, True)
-        if x[60] >= s_end and not record:
-            rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, True)
+        if (status != 0 or x[60] >= s_end) and not (record or wear_now):
+            rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
         if status == 0 and st != 0:
             status = st
-        if step % record_every == 0 or status != 0 or x[60] >= s_end:
+        if record or status != 0 or x[60] >= s_end:
             if n_rec < out_t.shape[0]:
                 out_t[n_rec] = t
                 out_x[n_rec, :] = x
@@ -510,6 +568,351 @@ def integrate(x0, h, n_steps, record_every, P, cx, cf, cn, dyn, line, irr, s_end
         if x[60] >= s_end:
             return STATUS_LINE_END, n_rec, step
     return STATUS_OK, n_rec, n_steps
+
+
+# ---------------------------------------------------------------- Rosenbrock integrator
+
+
+
+@njit(cache=True, inline="always")
+def _block_index(w, i):
+    """Coordinate of entry i of wheelset w's block (y, psi, beta, x, right and left track masses)."""
+    return 6 + 4 * w + i if i < 4 else 22 + 2 * w + (i - 4)
+
+
+@njit(cache=True)
+def wheelset_creep_jacobian(P, jac, w, out):
+    """Velocity Jacobian J_vv [1/s] of wheelset w's block (y, psi, beta, x, right and left track mass).
+
+    From the linear creep laws of the right-hand side with the saturation factor frozen (the secant,
+    which bounds the tangent of the Shen-Hedrick-Elkins law from above, taken at creepages of at least
+    JACOBIAN_CREEPAGE_FLOOR): per wheel, the longitudinal
+    creepage depends on a = (0, -d, -r, 1, 0, 0) . v / V, the lateral one on b = s (1, x_c, 0, 0, -1_R,
+    -1_L) . v / (V cos), the spin on psi-dot cos / V; D = sum eps / V (f11 a a^T + f22 b b^T + f23 s cos^2
+    b e_psi^T - f23 s e_psi b^T), and J_vv = -M^-1 D. Written into ``out`` (6, 6)."""
+    for i in range(6):
+        for j in range(6):
+            out[i, j] = 0.0
+    for side in range(2):
+        k = 2 * w + side
+        sk = 1.0 if side == 0 else -1.0
+        f11, f22, f23 = jac[k, J_F11], jac[k, J_F22], jac[k, J_F23]
+        d, r, xc, c = jac[k, J_D], jac[k, J_R], jac[k, J_X], jac[k, J_COS]
+        a1, a2 = -d, -r  # a on (psi, beta, x) = (-d, -r, 1)
+        out[1, 1] += f11 * a1 * a1
+        out[1, 2] += f11 * a1 * a2
+        out[1, 3] += f11 * a1
+        out[2, 1] += f11 * a2 * a1
+        out[2, 2] += f11 * a2 * a2
+        out[2, 3] += f11 * a2
+        out[3, 1] += f11 * a1
+        out[3, 2] += f11 * a2
+        out[3, 3] += f11
+        b0, b1, bt = sk, sk * xc, -sk  # b on (y, psi, own track mass)
+        it = 4 + side
+        out[0, 0] += f22 * b0 * b0
+        out[0, 1] += f22 * b0 * b1 + f23 * sk * c * c * b0
+        out[0, it] += f22 * b0 * bt
+        out[1, 0] += f22 * b1 * b0 - f23 * sk * b0
+        out[1, 1] += f22 * b1 * b1 + f23 * sk * c * c * b1 - f23 * sk * b1
+        out[1, it] += f22 * b1 * bt - f23 * sk * bt
+        out[it, 0] += f22 * bt * b0
+        out[it, 1] += f22 * bt * b1 + f23 * sk * c * c * bt
+        out[it, it] += f22 * bt * bt
+    for i in range(6):
+        inv_m = 1.0 / _block_inertia(P, i)
+        for j in range(6):
+            out[i, j] *= -inv_m
+
+
+@njit(cache=True, inline="always")
+def _block_inertia(P, i):
+    """Mass or inertia of entry i of a wheelset block [kg], [kg m^2]."""
+    if i == 0 or i == 3:
+        return P[M_W]
+    if i == 1:
+        return P[I_WZ]
+    if i == 2:
+        return P[I_WY]
+    return P[M_T]
+
+
+@njit(cache=True)
+def wheelset_suspension_jacobian(P, cx, cf, cn, w, jv, jq):
+    """Constant part of wheelset w's block Jacobian: velocity ``jv`` [1/s] and position ``jq`` [1/s^2]
+    derivatives of the accelerations from its own primary suspension (the bogie frame held fixed; the
+    tangent stiffness of each force curve at zero deflection) and the track masses' stiffness and
+    damping to ground. The primary suspension in J costs some creep-power accuracy (3.3 % against 2.4 %
+    without, at the default step) but keeps a stiff primary stable: left to the explicit part of ROS2,
+    whose stability region misses the imaginary axis, a nearly rigid primary (1e9 N/m) diverged."""
+    for i in range(6):
+        for j in range(6):
+            jv[i, j] = 0.0
+            jq[i, j] = 0.0
+    for side in range(2):
+        k = 2 * w + side
+        Y = P[D_P] if side == 0 else -P[D_P]
+        ky = _curve_slope(cx, cf, cn, CURVE_PY0 + k, 0.0)
+        kx = _curve_slope(cx, cf, cn, CURVE_PX0 + k, 0.0)
+        cy, cxd = P[C_PY0 + k], P[C_PX0 + k]
+        # lateral: f = k_y dy + c_y dy' on the wheelset, dy = y + ...
+        jq[0, 0] -= ky
+        jv[0, 0] -= cy
+        # longitudinal: f = k_x (x - Y psi) + c_x (x' - Y psi'); -f on x, +f Y on psi
+        jq[3, 3] -= kx
+        jq[3, 1] += kx * Y
+        jq[1, 3] += kx * Y
+        jq[1, 1] -= kx * Y * Y
+        jv[3, 3] -= cxd
+        jv[3, 1] += cxd * Y
+        jv[1, 3] += cxd * Y
+        jv[1, 1] -= cxd * Y * Y
+    for i in range(4, 6):
+        jq[i, i] -= P[K_T]
+        jv[i, i] -= P[C_T]
+    for i in range(6):
+        inv_m = 1.0 / _block_inertia(P, i)
+        for j in range(6):
+            jv[i, j] *= inv_m
+            jq[i, j] *= inv_m
+
+
+@njit(cache=True, inline="always")
+def _curve_slope(cx, cf, cn, row, x):
+    """Tangent of force curve ``row`` at ``x`` [N/m] (the segment holding x; end segments extend)."""
+    n = cn[row]
+    i = 0
+    while i < n - 2 and x >= cx[row, i + 1]:
+        i += 1
+    return (cf[row, i + 1] - cf[row, i]) / (cx[row, i + 1] - cx[row, i])
+
+
+@njit(cache=True, inline="always")
+def _lu6(A, piv):
+    """LU decomposition with partial pivoting of the 6x6 A in place; row swaps in ``piv``."""
+    for kk in range(6):
+        p = kk
+        big = abs(A[kk, kk])
+        for i in range(kk + 1, 6):
+            if abs(A[i, kk]) > big:
+                big = abs(A[i, kk])
+                p = i
+        piv[kk] = p
+        if p != kk:
+            for j in range(6):
+                t = A[kk, j]
+                A[kk, j] = A[p, j]
+                A[p, j] = t
+        inv = 1.0 / A[kk, kk]
+        for i in range(kk + 1, 6):
+            A[i, kk] *= inv
+            f = A[i, kk]
+            for j in range(kk + 1, 6):
+                A[i, j] -= f * A[kk, j]
+
+
+@njit(cache=True, inline="always")
+def _lu6_solve(A, piv, b):
+    for kk in range(6):
+        p = piv[kk]
+        if p != kk:
+            t = b[kk]
+            b[kk] = b[p]
+            b[p] = t
+    for i in range(1, 6):
+        for j in range(i):
+            b[i] -= A[i, j] * b[j]
+    for i in range(5, -1, -1):
+        for j in range(i + 1, 6):
+            b[i] -= A[i, j] * b[j]
+        b[i] /= A[i, i]
+
+
+@njit(cache=True)
+def ros2_matrices(P, jac, jv, jq, gh, LU, piv):
+    """Factor W = I - gh J_vv - gh^2 J_vq per wheelset block (gh = gamma h [s]): J_vv the creep
+    damping at the current state plus the constant ``jv``, J_vq the constant ``jq`` (the positions enter
+    through q' = v and are eliminated in :func:`ros2_solve`)."""
+    for w in range(4):
+        A = LU[w]
+        wheelset_creep_jacobian(P, jac, w, A)
+        for i in range(6):
+            for j in range(6):
+                A[i, j] = -gh * (A[i, j] + jv[w, i, j]) - gh * gh * jq[w, i, j]
+            A[i, i] += 1.0
+        _lu6(A, piv[w])
+
+
+@njit(cache=True)
+def ros2_solve(k, jq, LU, piv, gh, ub):
+    """k <- (I - gh J)^-1 k for J = [[0, I], [J_vq, J_vv]] with J_vv, J_vq on the wheelset blocks only:
+    the velocities solve W kv = fv + gh J_vq fq, the positions follow as kq = fq + gh kv."""
+    for w in range(4):
+        for i in range(6):
+            acc = k[30 + _block_index(w, i)]
+            for j in range(6):
+                acc += gh * jq[w, i, j] * k[_block_index(w, j)]
+            ub[i] = acc
+        _lu6_solve(LU[w], piv[w], ub)
+        for i in range(6):
+            k[30 + _block_index(w, i)] = ub[i]
+    for i in range(30):
+        k[i] += gh * k[30 + i]
+
+
+@njit(cache=True, inline="always")
+def _flange_contact(jac):
+    """Whether any wheel's flange penetrates (or a wheelset left the table) in the last evaluation."""
+    for k in range(8):
+        if jac[k, J_PEN] > 0.0:
+            return True
+    return False
+
+
+@njit(cache=True, fastmath=_SAFE_FASTMATH, error_model="numpy")
+def integrate_rosenbrock(x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a, ros_c, ros_m, P, cx, cf, cn, dyn,
+                         line, irr, s_end, out_t, out_x, out_diag, accumulate, law_id, k_tread, k_flange, bin_y0,
+                         bin_width, acc_start, acc_end, sec_bounds, wear_mass, wear_angle, work, wear_every):
+    """Linearly implicit Rosenbrock-W integration from ``x0`` in steps of ``h`` [s].
+
+    The method is given by its tableau in the transformed form of Hairer and Wanner (Solving ODEs II,
+    section IV.7, which needs no Jacobian-vector products): with W = I / (gamma h) - J,
+        W u_i = f(x_n + sum_j<i a_ij u_j) + sum_j<i c_ij u_j / h,   x_n+1 = x_n + sum_i m_i u_i
+    (``ros_gamma``, ``ros_a``, ``ros_c``, ``ros_m``; see railwear.dynamics.simulation.TABLEAUS). A
+    W-method keeps its order for any J. J here is the analytic creep damping of each wheelset and its
+    two track masses (:func:`wheelset_creep_jacobian`, at x_n) plus the constant stiffness and damping of
+    the wheelset's primary suspension and of the track (:func:`wheelset_suspension_jacobian`): the
+    fastest modes of the model (real, 300-1700 1/s at 70 km/h) hold an explicit method's step near 1 ms
+    and are damped implicitly here. The bogie frames and the car body are left to the explicit part,
+    whose stability bounds the step only for a nearly rigid primary
+    (railwear.dynamics.simulation.explicit_limit).
+
+    Flange contact is the one stiff force left out of J (a Hertzian spring of ~1e9 N/m on the track
+    mass, which an explicit stage at this step would make unstable): a step that starts in flange
+    contact is taken by RK4 sub-steps no longer than ``h_explicit`` [s] (RK4's stable step), and a
+    Rosenbrock step whose stage or end state touches a flange is rejected and taken so too. Flange
+    contact is thus integrated as by RK4; a wheel merely close to its flange (steady curving) is not.
+    Recording and wear accumulation as in :func:`integrate`, by steps of ``h``. Returns (status,
+    number of records, steps, RK4 sub-steps taken).
+    """
+    n = x0.shape[0]
+    stages = ros_m.shape[0]
+    x = x0.copy()
+    x_prev = np.empty(n)
+    f_prev = np.empty(n)
+    u = np.zeros((stages, n))
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    diag = np.zeros((8, N_DIAG))
+    scratch = np.zeros((8, N_DIAG))
+    cbuf = np.empty(N_DYN)
+    jac = np.zeros((8, N_JAC))
+    jac_stage = np.zeros((8, N_JAC))
+    LU = np.zeros((4, 6, 6))
+    piv = np.zeros((4, 6), dtype=np.int64)
+    ub = np.zeros(6)
+    jv = np.zeros((4, 6, 6))
+    jq = np.zeros((4, 6, 6))
+    for w in range(4):
+        wheelset_suspension_jacobian(P, cx, cf, cn, w, jv[w], jq[w])
+    gh = ros_gamma * h
+    n_sub = max(1, int(np.ceil(h / h_explicit - 1e-9)))
+    h_sub = h / n_sub
+    substeps = 0
+    status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
+    out_t[0] = 0.0
+    out_x[0, :] = x
+    out_diag[0, :, :] = diag
+    n_rec = 1
+    if status != 0:
+        return status, n_rec, 0, 0
+    s_prev = x[60]
+    for step in range(1, n_steps + 1):
+        record = step % record_every == 0
+        wear_now = accumulate and step % wear_every == 0
+        want = record or wear_now
+        explicit = _flange_contact(jac)
+        st = 0
+        if not explicit:
+            for i in range(n):
+                x_prev[i] = x[i]
+                f_prev[i] = k1[i]
+            ros2_matrices(P, jac, jv, jq, gh, LU, piv)
+            for stage in range(stages):
+                # stage right-hand side f(x_n + sum a u) (k1 holds f(x_n) for the first stage)
+                if stage == 0:
+                    for i in range(n):
+                        k2[i] = k1[i]
+                else:
+                    for i in range(n):
+                        acc = x_prev[i]
+                        for j in range(stage):
+                            acc += ros_a[stage, j] * u[j, i]
+                        tmp[i] = acc
+                    st = rhs(tmp, k2, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac_stage, False)
+                    if st != 0 or _flange_contact(jac_stage):
+                        explicit = True
+                        break
+                # W u = k2 + sum c u / h  with  W^-1 = gamma h (I - gamma h J)^-1
+                for i in range(n):
+                    acc = k2[i]
+                    for j in range(stage):
+                        acc += ros_c[stage, j] * u[j, i] / h
+                    tmp[i] = acc
+                ros2_solve(tmp, jq, LU, piv, gh, ub)
+                for i in range(n):
+                    u[stage, i] = gh * tmp[i]
+            if not explicit:
+                total = 0.0
+                for i in range(n):
+                    acc = x_prev[i]
+                    for j in range(stages):
+                        acc += ros_m[j] * u[j, i]
+                    x[i] = acc
+                    total += acc
+                if not np.isfinite(total):
+                    return STATUS_DIVERGED, n_rec, step, substeps
+                status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
+                if status != 0 or _flange_contact(jac):
+                    explicit = True
+            if explicit:  # rejected: back to x_n and f(x_n)
+                st = 0
+                for i in range(n):
+                    x[i] = x_prev[i]
+                    k1[i] = f_prev[i]
+        if explicit:
+            for sub in range(n_sub):
+                st_sub, finite = _rk4_step(x, h_sub, k1, k2, k3, k4, tmp, P, cx, cf, cn, dyn, line, irr,
+                                           scratch, cbuf, jac)
+                substeps += 1
+                if not finite:
+                    return STATUS_DIVERGED, n_rec, step, substeps
+                st = max(st, st_sub)
+                status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want and sub == n_sub - 1)
+                if status != 0 or st != 0:
+                    break
+        if wear_now and status == 0:
+            _accumulate_wear(x, s_prev, h * wear_every, P, diag, law_id, k_tread, k_flange, bin_y0, bin_width,
+                             acc_start, acc_end, sec_bounds, wear_mass, wear_angle, work)
+            s_prev = x[60]
+        if (status != 0 or st != 0 or x[60] >= s_end) and not want:
+            rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
+        if status == 0 and st != 0:
+            status = st
+        if record or status != 0 or x[60] >= s_end:
+            if n_rec < out_t.shape[0]:
+                out_t[n_rec] = step * h
+                out_x[n_rec, :] = x
+                out_diag[n_rec, :, :] = diag
+                n_rec += 1
+        if status != 0:
+            return status, n_rec, step, substeps
+        if x[60] >= s_end:
+            return STATUS_LINE_END, n_rec, step, substeps
+    return STATUS_OK, n_rec, n_steps, substeps
 
 
 # Every process runs this module's kernels as loaded from numba's cache, compiled once in a child process

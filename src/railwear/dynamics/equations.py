@@ -217,8 +217,9 @@ def _shen_hedrick_elkins(force, limit):
     return limit / f if u >= 3 else limit * (u - u**2 / 3 + u**3 / 27) / f
 
 
-def rhs_numpy(x: np.ndarray, m: ModelArrays):
-    """Readable twin of the compiled right-hand side: returns (dx, diag, status)."""
+def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
+    """Readable twin of the compiled right-hand side: returns (dx, diag, status), and with ``jacobian``
+    also the per-wheel inputs of the Rosenbrock Jacobian (8, N_JAC) (see ``_kernels.J_*``)."""
     P = m.P
     q, v, s_c = x[:30], x[30:60], x[60]
     grid = lambda row, s: float(np.interp(s, P[K.LINE_S0] + P[K.LINE_DS] * np.arange(m.line.shape[1]),  # noqa: E731
@@ -227,6 +228,7 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays):
     g = P[K.GRAVITY]
     force = np.zeros(30)
     diag = np.zeros((8, K.N_DIAG))
+    jac = np.zeros((8, K.N_JAC))
     status = 0
     body_x = np.array([0.0, P[K.A_C], -P[K.A_C]])
     # secondary suspension
@@ -279,6 +281,7 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays):
             c = _bilinear(m.values[w], P, y_rel, q[ip], side)
             if c is None:
                 status = K.STATUS_OUTSIDE_TABLE
+                jac[k, K.J_PEN] = 1.0
                 continue
             pc = _bilinear(m.patch[w], P, y_rel, q[ip], side)
             # contact angles enter through their tabulated cosine and sine (as in the compiled kernel)
@@ -317,6 +320,11 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays):
             phi = -sin_t / r_t + sk * omega / V * cos_t
             creep = np.array([-f11 * gx, -f22 * gy - f23 * phi])
             eps = _shen_hedrick_elkins(creep, P[K.MU] * n_t)
+            # Jacobian's saturation factor: the same law at a force no smaller than at the floor creepage
+            floor = f11 * K.JACOBIAN_CREEPAGE_FLOOR
+            eps_jac = _shen_hedrick_elkins(np.array([max(np.hypot(*creep), floor), 0.0]), P[K.MU] * n_t)
+            jac[k] = (eps_jac * f11 / V, eps_jac * f22 / V, eps_jac * f23 / V, lever, r_t, tread[K.Q_X], cos_t,
+                      penetration)
             fx, fy = eps * creep
             mz = eps * f23 * gy
             horizontal_t = fy * cos_t - n_t * sin_t
@@ -344,4 +352,67 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays):
         masses[6 + 4 * w: 10 + 4 * w] = P[K.M_W], P[K.I_WZ], P[K.I_WY], P[K.M_W]
     masses[22:30] = P[K.M_T]
     dx = np.concatenate([v, force / masses, [V]])
-    return dx, diag, status
+    return (dx, diag, status, jac) if jacobian else (dx, diag, status)
+
+
+# --------------------------------------------------------------------------- Rosenbrock twin
+
+def block_coordinates(w: int) -> np.ndarray:
+    """Coordinates of wheelset w's Jacobian block: its y, psi, beta, x and its right and left track masses."""
+    return np.array([6 + 4 * w, 7 + 4 * w, 8 + 4 * w, 9 + 4 * w, 22 + 2 * w, 23 + 2 * w])
+
+
+def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
+    """The 60 x 60 Jacobian the Rosenbrock integrator uses (twin of ``_kernels.ros2_matrices``): q' = v,
+    and on each wheelset block (y, psi, beta, x, right and left track mass) the creep damping -M^-1 D,
+    D = sum eps/V (f11 a a^T + f22 b b^T + f23 s cos^2 b e_psi^T - f23 s e_psi b^T), the wheelset's own
+    primary springs and dampers (tangents at zero deflection, the bogie frame held) and the track masses'
+    stiffness and damping to ground."""
+    P = m.P
+    J = np.zeros((60, 60))
+    J[:30, 30:] = np.eye(30)
+    inertia = np.array([P[K.M_W], P[K.I_WZ], P[K.I_WY], P[K.M_W], P[K.M_T], P[K.M_T]])
+    e_psi, g_lat = np.eye(6)[1], np.eye(6)[0]
+
+    def tangent_at_zero(row):
+        n = m.curve_n[row]
+        xs, fs = m.curve_x[row, :n], m.curve_f[row, :n]
+        i = int(np.clip(np.searchsorted(xs, 0.0, side="right") - 1, 0, n - 2))
+        return (fs[i + 1] - fs[i]) / (xs[i + 1] - xs[i])
+
+    for w in range(4):
+        D, stiffness, damping = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros((6, 6))
+        for side in range(2):
+            k, sk = 2 * w + side, (1.0 if side == 0 else -1.0)
+            f11, f22, f23, d, r, xc, c, _ = jac[k]
+            a = np.array([0.0, -d, -r, 1.0, 0.0, 0.0])
+            b = sk * np.array([1.0, xc, 0.0, 0.0, -(side == 0), -(side == 1)])
+            D += f11 * np.outer(a, a) + f22 * np.outer(b, b) + f23 * sk * c**2 * np.outer(b, e_psi) \
+                - f23 * sk * np.outer(e_psi, b)
+            Y = P[K.D_P] if side == 0 else -P[K.D_P]
+            g_lon = np.array([0.0, -Y, 0.0, 1.0, 0.0, 0.0])  # x - Y psi: the axlebox's longitudinal deflection
+            stiffness += tangent_at_zero(K.CURVE_PY0 + k) * np.outer(g_lat, g_lat) \
+                + tangent_at_zero(K.CURVE_PX0 + k) * np.outer(g_lon, g_lon)
+            damping += P[K.C_PY0 + k] * np.outer(g_lat, g_lat) + P[K.C_PX0 + k] * np.outer(g_lon, g_lon)
+        stiffness[4, 4] = stiffness[5, 5] = P[K.K_T]
+        damping[4, 4] = damping[5, 5] = P[K.C_T]
+        idx = block_coordinates(w)
+        J[np.ix_(30 + idx, 30 + idx)] = -(D + damping) / inertia[:, None]
+        J[np.ix_(30 + idx, idx)] = -stiffness / inertia[:, None]
+    return J
+
+
+def rosenbrock_step_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays) -> np.ndarray:
+    """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of ``_kernels.integrate_rosenbrock`` away from
+    flange contact): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with W = I / (gamma h) - J, dense; the
+    distance s, outside the Jacobian, goes with J = 0."""
+    f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
+    J = np.zeros((61, 61))
+    J[:60, :60] = rosenbrock_jacobian_numpy(m, jac)
+    W = np.eye(61) / (tableau.gamma * h) - J
+    u = []
+    for i in range(len(tableau.m)):
+        stage = x + sum(tableau.a[i, j] * u[j] for j in range(i))
+        f = f0 if i == 0 else rhs_numpy(stage, m)[0]
+        u.append(np.linalg.solve(W, f + sum(tableau.c[i, j] * u[j] for j in range(i)) / h))
+    return x + sum(tableau.m[i] * u[i] for i in range(len(u)))

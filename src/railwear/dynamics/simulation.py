@@ -1,14 +1,32 @@
 """`Simulation`: the vehicle running along (part of) a line, integrated by the compiled kernels.
 
-Integrator: fixed-step classical Runge-Kutta (RK4). The step is chosen from a stability argument: the
-fastest modes of this model are real and creep-damped (the wheelset spin against the longitudinal creep
-force, the track masses against the lateral creep force), with rate lambda = c / m for a creep damping
-c = f / V; RK4 is stable on the negative real axis for h |lambda| <= 2.785 and on the imaginary axis for
-h omega <= 2.83. The step is 0.65 of the smaller limit for the modes at the static wheel load, and at
-most 2 ms. Creep coefficients grow as N^(2/3), so the margin covers wheel loads up to 1.9 times the
-static one; at 0.8 of the limit, loaded wheels in curves pushed the fastest modes past it and halving
-the step changed the motion by 5 %, at 0.65 by 0.1 %. The test suite checks that halving the step
-changes the motion by less than 1 % of its amplitude.
+Integrators (``method``, a plug-in choice in the manner of scipy's ``solve_ivp``):
+
+``"ros2"`` (default)
+    The linearly implicit Rosenbrock-W method ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999;
+    :func:`railwear.dynamics._kernels.integrate_rosenbrock`) with an analytic Jacobian of each
+    wheelset's creep damping, of its primary suspension and of its two track masses. The fastest modes of this model are real and
+    creep-damped (at 70 km/h 1655, 1241, 927 and 336 1/s, the eigenvalues of the linearised model), so an
+    explicit method is held to about 1 ms by stability alone; ROS2 damps them implicitly (L-stable), and
+    its step is set by accuracy: :data:`ROS2_TRAVEL_PER_STEP` of travel per step, at most
+    :data:`MAX_IMPLICIT_STEP` and :func:`explicit_limit`. Steps in flange contact are taken by RK4
+    sub-steps of the stable step below (the flange's Hertzian spring is not in the Jacobian).
+``"rk4"``
+    Fixed-step classical Runge-Kutta. The step is chosen from a stability argument
+    (:func:`stable_step`): RK4 is stable on the negative real axis for h |lambda| <= 2.785 and on the
+    imaginary axis for h omega <= 2.83; the step is 0.65 of the smaller limit for the creep modes at the
+    static wheel load (rate c / m for a creep damping c = f / V) and the flange contact spring, at most
+    2 ms. At 0.8 of the limit, loaded wheels in curves pushed the fastest modes past it and halving the
+    step changed the motion by 5 %, at 0.65 by 0.1 %.
+
+Accuracy (``make bench``, "integrator accuracy"), against RK4 at a quarter of its step (0.25 ms) over
+980 m of straight track with ORE B176 low irregularities at 70 km/h: the mean tread creep power of each
+wheel, which the wear model integrates, differs by at most 3.3 % for ROS2 at its 1.5 ms step and 5.2 % for
+RK4 at its 1.1 ms step; the leading wheelset's lateral motion by 0.5 % and 0.15 % of its amplitude. The
+default mileage differs by 2.6 % between the two (38 694 and 37 731 km, 26 and 27 stages), less than
+one wear stage. The test suite checks for both that halving the step changes the motion by less than
+1 % of its amplitude. (ROS34PW2, a W-method of order 3, was tried: on this model's piecewise-linear
+contact tables it loses its order, and halving its step changed the motion by 1.2-4 %.)
 """
 
 from __future__ import annotations
@@ -32,6 +50,43 @@ LINE_SAMPLING = 0.5
 MAX_STEP = 2e-3
 #: Fraction of the RK4 stability limit used.
 STEP_SAFETY = 0.65
+#: Travel of the vehicle per ROS2 step [m], an accuracy choice (module docstring): 100 steps per wavelength
+#: of the shortest (3 m) irregularity; at 4 cm the creep power's error (5.2 %) reached RK4's.
+ROS2_TRAVEL_PER_STEP = 0.03
+#: Largest ROS2 step [s] (at low speed, where the travel rule would allow more).
+MAX_IMPLICIT_STEP = 5e-3
+#: The integrator used unless another is asked for.
+DEFAULT_METHOD = "ros2"
+#: Largest h omega of ROS2 for the suspension modes outside its Jacobian (:func:`explicit_limit`).
+EXPLICIT_H_OMEGA = 0.3
+
+
+@dataclass(frozen=True)
+class RosenbrockTableau:
+    """A Rosenbrock-W method in the transformed form of Hairer and Wanner (Solving ODEs II, IV.7):
+    ``gamma``, ``a`` and ``c`` (lower triangular), ``m`` (weights); see
+    :func:`railwear.dynamics._kernels.integrate_rosenbrock`."""
+
+    name: str
+    order: int
+    gamma: float
+    a: np.ndarray
+    c: np.ndarray
+    m: np.ndarray
+    reference: str
+
+
+_G2 = 1.0 + 1.0 / np.sqrt(2.0)
+#: The Rosenbrock-W methods offered. ROS2 in the transformed form: W k1 = f(x), W k2 = f(x + h k1) - 2 k1
+#: with W = I - gamma h J and x_n+1 = x + h (3 k1 + k2) / 2 become u_i = gamma h k_i.
+TABLEAUS = {
+    "ros2": RosenbrockTableau(
+        "ros2", 2, _G2, np.array([[0.0, 0.0], [1.0 / _G2, 0.0]]), np.array([[0.0, 0.0], [-2.0 / _G2, 0.0]]),
+        np.array([1.5 / _G2, 0.5 / _G2]),
+        "Verwer, Spee, Blom, Hundsdorfer, SIAM J. Sci. Comput. 20 (1999) 1456-1480 (gamma = 1 + 1/sqrt 2)"),
+}
+#: Integration methods of :class:`Simulation` and the mileage prediction.
+METHODS = tuple(TABLEAUS) + ("rk4",)
 
 STATUS_MESSAGES = {
     K.STATUS_OK: "finished",
@@ -73,6 +128,80 @@ def stable_step(model: ModelArrays, speed: float) -> float:
     frequencies = [np.sqrt((P[K.K_T] + k_flange) / P[K.M_T])]
     h = min(2.785 / max(real_rates), 2.83 / max(frequencies)) * STEP_SAFETY
     return float(min(h, MAX_STEP))
+
+
+def integration_step(model: ModelArrays, speed: float, method: str = DEFAULT_METHOD) -> float:
+    """Default step [s] of ``method`` at ``speed`` [m/s]: ROS2 by travel per step (accuracy), RK4 by
+    stability."""
+    check_method(method)
+    if method == "rk4":
+        return stable_step(model, speed)
+    return float(min(MAX_IMPLICIT_STEP, ROS2_TRAVEL_PER_STEP / max(speed, 1e-3), explicit_limit(model)))
+
+
+def explicit_limit(model: ModelArrays) -> float:
+    """Longest ROS2 step [s] for the modes its Jacobian leaves out: the bogie frames on the primary
+    suspension (the Jacobian holds each wheelset's springs against a fixed frame), lateral and yaw with
+    the wheelsets held. The explicit part of ROS2 (Heun's method when J = 0) amplifies an undamped
+    oscillation by about (h omega)^4 / 8 per step, which a damping ratio zeta outweighs while
+    (h omega)^3 < 8 zeta: h omega <= EXPLICIT_H_OMEGA keeps that for zeta down to 0.4 %. 65-130 rad/s for
+    rubber springs, not binding at the travel step; a nearly rigid primary (1e9 N/m, 1850 rad/s) brings
+    it to 0.16 ms."""
+    P = model.P
+
+    def tangent_at_zero(row):  # [N/m], of the segment holding zero deflection (as the kernel's Jacobian)
+        n = model.curve_n[row]
+        x, f = model.curve_x[row, :n], model.curve_f[row, :n]
+        i = int(np.clip(np.searchsorted(x, 0.0, side="right") - 1, 0, n - 2))
+        return max((f[i + 1] - f[i]) / (x[i + 1] - x[i]), 0.0)
+
+    omega2 = 0.0
+    for bogie in range(2):
+        boxes = range(4 * bogie, 4 * bogie + 4)  # two wheelsets, two sides
+        ky = sum(tangent_at_zero(K.CURVE_PY0 + k) for k in boxes)
+        kx = sum(tangent_at_zero(K.CURVE_PX0 + k) for k in boxes)
+        # lateral on the four axleboxes; yaw from the lateral springs at the wheelbase and the
+        # longitudinal ones at the axlebox spacing
+        omega2 = max(omega2, ky / P[K.M_B], (ky * P[K.A_B] ** 2 + kx * P[K.D_P] ** 2) / P[K.I_B])
+    return EXPLICIT_H_OMEGA / float(np.sqrt(omega2)) if omega2 > 0 else float("inf")
+
+
+def check_method(method: str, field: str = "method") -> str:
+    """``method`` if it names an integrator, else a ConfigError naming ``field`` and listing them."""
+    if method not in METHODS:
+        from difflib import get_close_matches
+
+        close = get_close_matches(str(method), METHODS, n=1)
+        raise ConfigError(f"{field}={method!r} is not an integrator; allowed: {', '.join(METHODS)}"
+                          + (f" (did you mean {close[0]!r}?)" if close else ""))
+    return method
+
+
+def run_kernel(method: str, x0, h: float, n_steps: int, record_every: int, model: ModelArrays, s_end: float,
+               out_t, out_x, out_d, wear=None, wear_every: int = 1, speed: float = 0.0):
+    """Run the compiled integrator ``method``; returns (status, records, steps, RK4 sub-steps).
+
+    ``wear``: None, or (law_id, k_tread, k_flange, bin_y0, bin_width, acc_start, acc_end, section_bounds,
+    wear_mass, wear_angle, work) for the wear accumulation of :func:`railwear.dynamics._kernels.integrate`.
+    Every argument is passed: an omitted array default is a signature numba never finds in its cache,
+    and compiling it in-process would relink the cached kernels' callees (railwear._compiled).
+    """
+    if wear is None:
+        accumulate = False
+        wear = (0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, np.zeros(2), np.zeros((1, 8, 1)), np.zeros((1, 8, 1)),
+                np.zeros((1, 8, 2)))
+    else:
+        accumulate = True
+    if method == "rk4":
+        status, n_rec, steps = K.integrate(x0, h, n_steps, record_every, *model.args(), s_end, out_t, out_x, out_d,
+                                           accumulate, *wear, wear_every)
+        return int(status), int(n_rec), int(steps), 0
+    h_explicit = min(stable_step(model, speed), h)
+    t = TABLEAUS[method]
+    status, n_rec, steps, sub = K.integrate_rosenbrock(x0, h, h_explicit, n_steps, record_every, t.gamma, t.a, t.c,
+                                                       t.m, *model.args(), s_end, out_t, out_x, out_d, accumulate,
+                                                       *wear, wear_every)
+    return int(status), int(n_rec), int(steps), int(sub)
 
 
 def sample_line(line, start: float, end: float):
@@ -146,6 +275,8 @@ class SimulationResult:
     end: float
     success: bool = True
     notes: list = field(default_factory=list)
+    method: str = DEFAULT_METHOD
+    explicit_substeps: int = 0            # RK4 sub-steps taken in flange contact (Rosenbrock methods)
 
     @property
     def distance(self) -> np.ndarray:
@@ -188,7 +319,8 @@ class SimulationResult:
             "success": self.success, "status": self.message,
             "simulated_time_s": round(float(self.time[-1]), 4),
             "distance_m": [round(self.start, 3), round(float(self.distance[-1]), 3)],
-            "speed_kmh": round(self.speed * 3.6, 3), "step_s": self.step, "steps": self.steps,
+            "speed_kmh": round(self.speed * 3.6, 3), "method": self.method, "step_s": self.step,
+            "steps": self.steps, "rk4_substeps_in_flange_contact": self.explicit_substeps,
             "wall_time_s": round(self.wall_time, 4), "real_time_factor": round(self.real_time_factor, 1),
             "max_wheelset_lateral_mm": [round(float(np.abs(self.state[:, 6 + 4 * w]).max()) * 1e3, 3) for w in range(4)],
             "max_Y_over_Q": round(float(y_q.max()), 4),
@@ -238,7 +370,9 @@ class Simulation:
     start, end : float
         Car body distance at the start and at the end [m]; ``end`` defaults to the line's end.
     step : float, optional
-        Integration step [s]; default from :func:`stable_step`.
+        Integration step [s]; default from :func:`integration_step`.
+    method : {"ros2", "rk4"}
+        Integrator (module docstring): linearly implicit Rosenbrock-W (default) or explicit RK4.
     record_interval : float
         Time between recorded samples [s].
     initial_state : array_like, optional
@@ -255,6 +389,7 @@ class Simulation:
     start: float = 0.0
     end: float | None = None
     step: float | None = None
+    method: str = DEFAULT_METHOD
     record_interval: float = 0.01
     initial_state: np.ndarray | None = None
     table: object = None
@@ -287,7 +422,8 @@ class Simulation:
 
     def run(self) -> SimulationResult:
         model, x0, end, speed = self.prepare()
-        h = self.step or stable_step(model, speed)
+        check_method(self.method)
+        h = self.step or integration_step(model, speed, self.method)
         if not 0 < h <= 0.01:
             raise ConfigError(f"step={h!r} s is outside the allowed (0, 0.01] s")
         duration = (end - self.start) / max(speed, 1e-3) * 1.05 + 1.0
@@ -298,16 +434,14 @@ class Simulation:
         out_x = np.zeros((n_out, x0.size))
         out_d = np.zeros((n_out, 8, K.N_DIAG))
         wall = time.perf_counter()
-        # every argument given: an omitted array default makes a signature numba never finds in its cache,
-        # and compiling it in-process would relink the cached kernels' callees (railwear._compiled)
-        status, n_rec, steps = K.integrate(x0, h, n_steps, record_every, *model.args(), end, out_t, out_x, out_d,
-                                           False, 0, 0.0, 0.0, 0.0, 1e-3, 0.0, 0.0, np.zeros(2),
-                                           np.zeros((1, 8, 1)), np.zeros((1, 8, 1)), np.zeros((1, 8, 2)), 1)
+        status, n_rec, steps, substeps = run_kernel(self.method, x0, h, n_steps, record_every, model, end,
+                                                    out_t, out_x, out_d, speed=speed)
         wall = time.perf_counter() - wall
         ok = status in (K.STATUS_OK, K.STATUS_LINE_END)
         message = STATUS_MESSAGES[int(status)]
         result = SimulationResult(out_t[:n_rec], out_x[:n_rec], out_d[:n_rec], int(status), message, h, int(steps),
-                                  wall, speed, self.start, end, success=ok)
+                                  wall, speed, self.start, end, success=ok, method=self.method,
+                                  explicit_substeps=substeps)
         if not ok:
             result.message = f"{message} at t = {out_t[n_rec - 1]:.3f} s, s = {out_x[n_rec - 1, 60]:.1f} m" + \
                 self._culprit(result, model)

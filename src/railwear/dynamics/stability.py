@@ -52,14 +52,15 @@ def jacobian(model, speed: float, amplitude: float = 3e-3, s: float = 0.0) -> np
     dx = np.zeros(61)
     diag = np.zeros((8, K.N_DIAG))
     buf = np.zeros(K.N_DYN)
+    jac = np.zeros((8, K.N_JAC))
     J = np.zeros((60, 60))
     for i in range(60):
         xp, xm = x0.copy(), x0.copy()
         xp[i] += steps[i]
         xm[i] -= steps[i]
-        K.rhs(xp, dx, *model.args(), diag, buf)
+        K.rhs(xp, dx, *model.args(), diag, buf, jac, True)
         fp = dx[:60].copy()
-        K.rhs(xm, dx, *model.args(), diag, buf)
+        K.rhs(xm, dx, *model.args(), diag, buf, jac, True)
         J[:, i] = (fp - dx[:60]) / (2 * steps[i])
     return J
 
@@ -135,6 +136,8 @@ class StabilityAnalysis:
         The line's maximum speed [m/s]: the result says whether the vehicle is stable up to it.
     nonlinear_check_speeds : sequence of float
         Speeds [m/s] at which a non-linear run after a lateral kick confirms decay or growth.
+    method : {"ros2", "rk4"}
+        Integrator of the kick runs (:mod:`railwear.dynamics.simulation`).
     """
 
     vehicle: object = None
@@ -143,11 +146,12 @@ class StabilityAnalysis:
     amplitude: float = 3e-3
     reference_speed: float | None = None
     nonlinear_check_speeds: tuple = ()
+    method: str = "ros2"
 
     def _simulation(self, line, **kw):
         from railwear.dynamics.simulation import Simulation
 
-        return Simulation(vehicle=self.vehicle, line=line, pair=self.pair, **kw)
+        return Simulation(vehicle=self.vehicle, line=line, pair=self.pair, method=self.method, **kw)
 
     def run(self) -> StabilityResult:
         speeds = np.asarray(self.speeds, dtype=float)

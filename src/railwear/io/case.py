@@ -94,6 +94,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "start_m": Field(float, "m", 0.0, "car body distance at the start", 0.0, 1e7),
         "end_m": Field(float, "m", None, "car body distance at the end (default: line end)", 0.0, 1e7),
         "record_interval_s": Field(float, "s", 0.01, "time between recorded samples", 1e-4, 10.0),
+        "integrator": Field(str, "-", "ros2", "integrator of simulate, mileage and optimize: ros2 (linearly "
+                            "implicit Rosenbrock-W, creep damping in its Jacobian) or rk4 (explicit Runge-Kutta "
+                            "at its stable step)",
+                            reference="ROS2: Verwer, Spee, Blom, Hundsdorfer, SIAM J. Sci. Comput. 20 (1999)"),
     },
     "wear": {
         "law": Field(str, "-", "energy", "wear law: energy (the seed) or usfd"),
@@ -363,7 +367,7 @@ class Case:
                     messages.append(f"[profiles] {key}: {exc}")
                     broken.add("profiles")
         parts = (("vehicle", self.vehicle), ("profiles", self.pair), ("line", self.line), ("wear", self.wear_law),
-                 ("limits", self.limits))
+                 ("limits", self.limits), ("simulation", self.integrator))
         for section, build in parts:
             if section in broken:
                 continue
@@ -373,6 +377,12 @@ class Case:
                 messages.append(f"[{section}] {exc}")
         if messages:
             raise ConfigError(f"{where}: {len(messages)} problem(s):\n  - " + "\n  - ".join(messages))
+
+    def integrator(self) -> str:
+        """The [simulation] integrator, checked against the known ones."""
+        from railwear.dynamics.simulation import check_method
+
+        return check_method(self.settings["simulation"]["integrator"], field="integrator")
 
     def _file(self, name: str) -> str:
         candidate = self.folder / name
@@ -489,7 +499,7 @@ class Case:
                                  irregularity=self.irregularity(line.length + 200.0), wear_law=self.wear_law(),
                                  bin_width=w["bin_width_mm"] * 1e-3, limits=self.limits(),
                                  max_stages=w["max_stages"], workers=workers, folder=folder, progress=progress,
-                                 **extra)
+                                 method=self.integrator(), **extra)
 
     def resolved_toml(self) -> str:
         """The resolved case as TOML text (re-runnable as it is)."""

@@ -29,7 +29,8 @@ from railwear.contact.geometry import WheelRailPair
 from railwear.contact.table import DEFAULT_PSI_STEP, DEFAULT_Y_STEP, ContactTable
 from railwear.dynamics import _kernels as K
 from railwear.dynamics.equations import pack
-from railwear.dynamics.simulation import geometric_initial_state, sample_irregularity, sample_line, stable_step
+from railwear.dynamics.simulation import (DEFAULT_METHOD, check_method, geometric_initial_state, integration_step, run_kernel,
+                                          sample_irregularity, sample_line)
 from railwear.errors import ConfigError, RailwearError
 from railwear.mileage.limits import WearLimits
 from railwear.parallel import LocalExecutor, SerialExecutor
@@ -83,13 +84,14 @@ def _run_chunk(task: dict) -> dict:
     angle = np.zeros_like(wear)
     work = np.zeros((bounds.size - 1, 8, 2))
     start = time.perf_counter()
-    status, n_rec, steps = K.integrate(x0, h, n_steps, record_every, *m.args(), s_end, out_t, out_x, out_d,
-                                       True, task["law_id"], task["k_tread"], task["k_flange"], task["bin_y0"],
-                                       task["bin_width"], task["acc_start"], task["acc_end"], bounds, wear, angle,
-                                       work, max(1, int(round(WEAR_SAMPLING / h))))
+    accumulation = (task["law_id"], task["k_tread"], task["k_flange"], task["bin_y0"], task["bin_width"],
+                    task["acc_start"], task["acc_end"], bounds, wear, angle, work)
+    status, n_rec, steps, substeps = run_kernel(task["method"], x0, h, n_steps, record_every, m, s_end, out_t, out_x,
+                                                out_d, accumulation, max(1, int(round(WEAR_SAMPLING / h))), speed)
     # only what the loop uses travels back to the main process
     return {"status": int(status), "wear": wear, "wall": time.perf_counter() - start,
-            "steps": int(steps), "last_s": float(out_x[n_rec - 1, 60]), "chunk": task["chunk"],
+            "steps": int(steps), "rk4_substeps": int(substeps), "last_s": float(out_x[n_rec - 1, 60]),
+            "chunk": task["chunk"],
             "max_flange_force": float(out_d[:n_rec, :, K.D_NF].max())}
 
 
@@ -228,6 +230,8 @@ class MileagePrediction:
         (`railwear.track.line.Line.condensed`); None (default) simulates the whole line.
     table_y_step, table_psi_step : float
         Grid steps of the stage's contact tables [m], [rad] (defaults of `ContactTable.build`).
+    method : {"ros2", "rk4"}
+        Integrator of the dynamics (`railwear.dynamics.simulation`), at its default step.
     """
 
     vehicle: Vehicle | None = None
@@ -246,6 +250,7 @@ class MileagePrediction:
     section_length_max: float | None = None
     table_y_step: float = DEFAULT_Y_STEP
     table_psi_step: float = DEFAULT_PSI_STEP
+    method: str = DEFAULT_METHOD
 
     def _inputs(self):
         vehicle = self.vehicle or manchester_benchmark_vehicle1()
@@ -259,6 +264,7 @@ class MileagePrediction:
 
             self.line = Line.from_csv(data.path("lines/default_line.csv"), name="default line")
         law = self.wear_law or energy()
+        check_method(self.method)
         if not 1e-5 <= self.wear_step <= 5e-3:
             raise ConfigError(f"wear_step={self.wear_step!r} m is outside the allowed 0.01..5 mm")
         if not 1 <= self.max_stages <= 500:
@@ -272,7 +278,7 @@ class MileagePrediction:
                            "vehicle": repr(vehicle), "law": repr(law), "step": self.wear_step, "bins": self.bin_width,
                            "limits": repr(self.limits),
                            "chunks": self.chunks or DEFAULT_CHUNKS, "section_length_max": self.section_length_max,
-                           "table": [self.table_y_step, self.table_psi_step],
+                           "table": [self.table_y_step, self.table_psi_step], "method": self.method,
                            "irregularity": None if self.irregularity is None else
                            hashlib.sha1(np.asarray(self.irregularity.y_right).tobytes()).hexdigest()},
                           sort_keys=True, default=str)
@@ -340,7 +346,8 @@ class MileagePrediction:
                 sim_start, sim_end = a - reach - LEAD_IN, b + reach + 1.0
                 speed = float(line.speed(np.clip(a, 0, line.length)))
                 x0 = geometric_initial_state(vehicle, line, sim_start)
-                tasks.append({"model": model, "x0": x0, "s_end": sim_end, "step": stable_step(model, speed),
+                tasks.append({"model": model, "x0": x0, "s_end": sim_end, "method": self.method,
+                              "step": integration_step(model, speed, self.method),
                               "speed": speed, "section_bounds": bounds, "n_bins": bins.count, "bin_y0": bins.y0,
                               "bin_width": bins.width, "acc_start": a, "acc_end": b, "law_id": law.kernel_id,
                               "k_tread": law.tread_coefficient, "k_flange": law.flange_coefficient, "chunk": index})

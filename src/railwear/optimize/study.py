@@ -112,7 +112,7 @@ def input_key(case: Case) -> str:
     for section, values in settings.items():
         for key in ("source",) + (("name",) if section in ("profiles", "line", "irregularity") else ()):
             values.pop(key, None)
-    settings["simulation"] = {}  # the time-history settings neither
+    settings["simulation"] = {"integrator": settings["simulation"]["integrator"]}  # the time-history settings neither
     settings["optimize"] = {k: settings["optimize"][k] for k in EVALUATION_KEYS}  # the method's own keys neither
     text = json.dumps({"settings": settings, "railwear": __version__, "fidelity": "optimize"}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
@@ -131,8 +131,8 @@ def evaluate_design(task: dict) -> dict:
     line = case.line()
     v_max = float(max(span.section.speed for span in line.spans()))
     speeds = np.arange(st["speed_min_kmh"], st["speed_max_kmh"] + 1e-9, st["speed_step_kmh"]) / 3.6
-    stability = StabilityAnalysis(vehicle=case.vehicle(), pair=case.pair(), speeds=tuple(speeds),
-                                  amplitude=st["amplitude_mm"] * 1e-3, reference_speed=v_max).run()
+    stability = StabilityAnalysis(vehicle=case.vehicle(), pair=case.pair(), method=case.integrator(),
+                                  speeds=tuple(speeds), amplitude=st["amplitude_mm"] * 1e-3, reference_speed=v_max).run()
     critical = stability.critical_speed
     required = o["stability_margin"] * v_max
     record.update({"critical_speed_kmh": None if critical is None else round(critical * 3.6, 2),

@@ -21,8 +21,9 @@ def test_mileage_is_smooth_and_monotone_along_s_x():
     of the method, 0.45 kN/mm). Smooth enough for gradients means: the trend falls in every interval
     (as the seed found), and the scatter about a smooth curve (a cubic through the seven points) is
     smaller than the change over any one step, so that a forward difference has the trend's sign.
-    Measured (2026-12-13): steps of 0.16 to 0.87 in ln(mileage), scatter 0.06 rms and 0.12 at most;
-    the method's noise level of 10 % (0.095) is set at that scatter."""
+    Measured (2026-12-14, ROS2): steps of 0.13 to 0.79 in ln(mileage), scatter 0.025 rms and 0.049 at
+    most (RK4, 2026-12-13: 0.16-0.87, 0.06 and 0.12); the method's noise level of 10 % (0.095) was set at
+    the RK4 scatter and is kept for the larger scatter over s_y at s_x = 1."""
     case = Case.load("default")
     s_x = np.arange(1.0, 4.01, 0.5)
     tasks = []

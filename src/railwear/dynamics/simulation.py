@@ -23,8 +23,8 @@ Accuracy (``make bench``, "integrator accuracy"), against RK4 at a quarter of it
 980 m of straight track with ORE B176 low irregularities at 70 km/h: the mean tread creep power of each
 wheel, which the wear model integrates, differs by at most 3.3 % for ROS2 at its 1.5 ms step and 5.2 % for
 RK4 at its 1.1 ms step; the leading wheelset's lateral motion by 0.5 % and 0.15 % of its amplitude. The
-default mileage differs by 2.6 % between the two (38 694 and 37 731 km, 26 and 27 stages), less than
-one wear stage. The test suite checks for both that halving the step changes the motion by less than
+default mileage differs by 4.4 % between the two (38 561 and 36 952 km, 27 and 28 stages), about one
+wear stage. The test suite checks for both that halving the step changes the motion by less than
 1 % of its amplitude. (ROS34PW2, a W-method of order 3, was tried: on this model's piecewise-linear
 contact tables it loses its order, and halving its step changed the motion by 1.2-4 %.)
 """

@@ -5,12 +5,13 @@ Integrators (``method``, a plug-in choice in the manner of scipy's ``solve_ivp``
 ``"ros2"`` (default)
     The linearly implicit Rosenbrock-W method ROS2 (Verwer, Spee, Blom and Hundsdorfer 1999;
     :func:`railwear.dynamics._kernels.integrate_rosenbrock`) with an analytic Jacobian of each
-    wheelset's creep damping, of its primary suspension and of its two track masses. The fastest modes of this model are real and
-    creep-damped (at 70 km/h 1655, 1241, 927 and 336 1/s, the eigenvalues of the linearised model), so an
-    explicit method is held to about 1 ms by stability alone; ROS2 damps them implicitly (L-stable), and
-    its step is set by accuracy: :data:`ROS2_TRAVEL_PER_STEP` of travel per step, at most
-    :data:`MAX_IMPLICIT_STEP` and :func:`explicit_limit`. Steps in flange contact are taken by RK4
-    sub-steps of the stable step below (the flange's Hertzian spring is not in the Jacobian).
+    wheelset's creep damping, of its primary suspension and of its two track masses. The fastest modes
+    of this model are real and creep-damped (at 70 km/h 1655, 1241, 927 and 336 1/s, the eigenvalues of
+    the linearised model), so an explicit method is held to about 1 ms by stability alone; ROS2 damps
+    them implicitly (L-stable), and its step is set by accuracy: :data:`ROS2_TRAVEL_PER_STEP` of travel
+    per step, at most :data:`MAX_IMPLICIT_STEP` and :func:`explicit_limit`. Steps in flange contact are
+    taken by RK4 sub-steps of the stable step below (the flange's Hertzian spring is not in the
+    Jacobian).
 ``"rk4"``
     Fixed-step classical Runge-Kutta. The step is chosen from a stability argument
     (:func:`stable_step`): RK4 is stable on the negative real axis for h |lambda| <= 2.785 and on the
@@ -46,7 +47,7 @@ from railwear.vehicle.model import DOF_NAMES, N_DOF, Vehicle, manchester_benchma
 
 #: Spacing of the sampled line (curvature, cant, speed) [m].
 LINE_SAMPLING = 0.5
-#: Largest integration step [s].
+#: Largest RK4 step [s].
 MAX_STEP = 2e-3
 #: Fraction of the RK4 stability limit used.
 STEP_SAFETY = 0.65

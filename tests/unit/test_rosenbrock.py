@@ -60,7 +60,7 @@ def straight():
 
 def _kernel_steps(method, model, x0, h, n_steps):
     out_t, out_x, out_d = np.zeros(n_steps + 3), np.zeros((n_steps + 3, 61)), np.zeros((n_steps + 3, 8, K.N_DIAG))
-    status, n_rec, steps, sub = run_kernel(method, x0, h, n_steps, 1, model, 1e9, out_t, out_x, out_d, speed=V70)
+    status, n_rec, steps, sub = run_kernel(method, x0, h, n_steps, 1, model, 1e9, V70, out_t, out_x, out_d)
     assert status == K.STATUS_OK and sub == 0
     return out_x[:n_rec]
 

@@ -179,8 +179,10 @@ def check_method(method: str, field: str = "method") -> str:
 
 
 def run_kernel(method: str, x0, h: float, n_steps: int, record_every: int, model: ModelArrays, s_end: float,
-               out_t, out_x, out_d, wear=None, wear_every: int = 1, speed: float = 0.0):
+               speed: float, out_t, out_x, out_d, wear=None, wear_every: int = 1):
     """Run the compiled integrator ``method``; returns (status, records, steps, RK4 sub-steps).
+
+    ``speed`` [m/s] sets the RK4 sub-step that the Rosenbrock integrator takes in flange contact.
 
     ``wear``: None, or (law_id, k_tread, k_flange, bin_y0, bin_width, acc_start, acc_end, section_bounds,
     wear_mass, wear_angle, work) for the wear accumulation of :func:`railwear.dynamics._kernels.integrate`.
@@ -435,8 +437,8 @@ class Simulation:
         out_x = np.zeros((n_out, x0.size))
         out_d = np.zeros((n_out, 8, K.N_DIAG))
         wall = time.perf_counter()
-        status, n_rec, steps, substeps = run_kernel(self.method, x0, h, n_steps, record_every, model, end,
-                                                    out_t, out_x, out_d, speed=speed)
+        status, n_rec, steps, substeps = run_kernel(self.method, x0, h, n_steps, record_every, model, end, speed,
+                                                    out_t, out_x, out_d)
         wall = time.perf_counter() - wall
         ok = status in (K.STATUS_OK, K.STATUS_LINE_END)
         message = STATUS_MESSAGES[int(status)]

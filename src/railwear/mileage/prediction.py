@@ -86,8 +86,8 @@ def _run_chunk(task: dict) -> dict:
     start = time.perf_counter()
     accumulation = (task["law_id"], task["k_tread"], task["k_flange"], task["bin_y0"], task["bin_width"],
                     task["acc_start"], task["acc_end"], bounds, wear, angle, work)
-    status, n_rec, steps, substeps = run_kernel(task["method"], x0, h, n_steps, record_every, m, s_end, out_t, out_x,
-                                                out_d, accumulation, max(1, int(round(WEAR_SAMPLING / h))), speed)
+    status, n_rec, steps, substeps = run_kernel(task["method"], x0, h, n_steps, record_every, m, s_end, speed, out_t,
+                                                out_x, out_d, accumulation, max(1, int(round(WEAR_SAMPLING / h))))
     # only what the loop uses travels back to the main process
     return {"status": int(status), "wear": wear, "wall": time.perf_counter() - start,
             "steps": int(steps), "rk4_substeps": int(substeps), "last_s": float(out_x[n_rec - 1, 60]),

@@ -362,6 +362,15 @@ def block_coordinates(w: int) -> np.ndarray:
     return np.array([6 + 4 * w, 7 + 4 * w, 8 + 4 * w, 9 + 4 * w, 22 + 2 * w, 23 + 2 * w])
 
 
+def tangent_at_zero(m: ModelArrays, row: int) -> float:
+    """Tangent [N/m] of force curve ``row`` on the segment holding zero deflection (end segments extend),
+    the stiffness the Rosenbrock Jacobian uses (twin of ``_kernels._curve_slope`` at 0)."""
+    n = m.curve_n[row]
+    xs, fs = m.curve_x[row, :n], m.curve_f[row, :n]
+    i = int(np.clip(np.searchsorted(xs, 0.0, side="right") - 1, 0, n - 2))
+    return float((fs[i + 1] - fs[i]) / (xs[i + 1] - xs[i]))
+
+
 def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
     """The 60 x 60 Jacobian the Rosenbrock integrator uses (twin of ``_kernels.ros2_matrices``): q' = v,
     and on each wheelset block (y, psi, beta, x, right and left track mass) the creep damping -M^-1 D,
@@ -373,13 +382,6 @@ def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
     J[:30, 30:] = np.eye(30)
     inertia = np.array([P[K.M_W], P[K.I_WZ], P[K.I_WY], P[K.M_W], P[K.M_T], P[K.M_T]])
     e_psi, g_lat = np.eye(6)[1], np.eye(6)[0]
-
-    def tangent_at_zero(row):
-        n = m.curve_n[row]
-        xs, fs = m.curve_x[row, :n], m.curve_f[row, :n]
-        i = int(np.clip(np.searchsorted(xs, 0.0, side="right") - 1, 0, n - 2))
-        return (fs[i + 1] - fs[i]) / (xs[i + 1] - xs[i])
-
     for w in range(4):
         D, stiffness, damping = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros((6, 6))
         for side in range(2):
@@ -391,8 +393,8 @@ def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
                 - f23 * sk * np.outer(e_psi, b)
             Y = P[K.D_P] if side == 0 else -P[K.D_P]
             g_lon = np.array([0.0, -Y, 0.0, 1.0, 0.0, 0.0])  # x - Y psi: the axlebox's longitudinal deflection
-            stiffness += tangent_at_zero(K.CURVE_PY0 + k) * np.outer(g_lat, g_lat) \
-                + tangent_at_zero(K.CURVE_PX0 + k) * np.outer(g_lon, g_lon)
+            stiffness += tangent_at_zero(m, K.CURVE_PY0 + k) * np.outer(g_lat, g_lat) \
+                + tangent_at_zero(m, K.CURVE_PX0 + k) * np.outer(g_lon, g_lon)
             damping += P[K.C_PY0 + k] * np.outer(g_lat, g_lat) + P[K.C_PX0 + k] * np.outer(g_lon, g_lon)
         stiffness[4, 4] = stiffness[5, 5] = P[K.K_T]
         damping[4, 4] = damping[5, 5] = P[K.C_T]

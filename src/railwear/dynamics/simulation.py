@@ -41,7 +41,7 @@ import numpy as np
 from railwear.contact.geometry import WheelRailPair
 from railwear.contact.table import ContactTable
 from railwear.dynamics import _kernels as K
-from railwear.dynamics.equations import ModelArrays, pack
+from railwear.dynamics.equations import ModelArrays, pack, tangent_at_zero
 from railwear.errors import ConfigError
 from railwear.vehicle.model import DOF_NAMES, N_DOF, Vehicle, manchester_benchmark_vehicle1
 
@@ -149,18 +149,12 @@ def explicit_limit(model: ModelArrays) -> float:
     rubber springs, not binding at the travel step; a nearly rigid primary (1e9 N/m, 1850 rad/s) brings
     it to 0.16 ms."""
     P = model.P
-
-    def tangent_at_zero(row):  # [N/m], of the segment holding zero deflection (as the kernel's Jacobian)
-        n = model.curve_n[row]
-        x, f = model.curve_x[row, :n], model.curve_f[row, :n]
-        i = int(np.clip(np.searchsorted(x, 0.0, side="right") - 1, 0, n - 2))
-        return max((f[i + 1] - f[i]) / (x[i + 1] - x[i]), 0.0)
-
+    stiffness = lambda row: max(tangent_at_zero(model, row), 0.0)  # noqa: E731 - a softening curve adds no mode
     omega2 = 0.0
     for bogie in range(2):
         boxes = range(4 * bogie, 4 * bogie + 4)  # two wheelsets, two sides
-        ky = sum(tangent_at_zero(K.CURVE_PY0 + k) for k in boxes)
-        kx = sum(tangent_at_zero(K.CURVE_PX0 + k) for k in boxes)
+        ky = sum(stiffness(K.CURVE_PY0 + k) for k in boxes)
+        kx = sum(stiffness(K.CURVE_PX0 + k) for k in boxes)
         # lateral on the four axleboxes; yaw from the lateral springs at the wheelbase and the
         # longitudinal ones at the axlebox spacing
         omega2 = max(omega2, ky / P[K.M_B], (ky * P[K.A_B] ** 2 + kx * P[K.D_P] ** 2) / P[K.I_B])

@@ -90,8 +90,12 @@ def test_interrupted_run_resumes_without_repeating_stages(tmp_path):
     assert (tmp_path / "checkpoint.json").is_file()
     second = MileagePrediction(line=line, max_stages=2, workers=1, folder=tmp_path).run()
     assert len(second.stage_distance) == 3
-    assert second.stage_distance[1] == pytest.approx(first.stage_distance[1])
-    np.testing.assert_allclose(second.profiles[1][0].z, first.profiles[1][0].z)
+    # the resumed run is the uninterrupted one: the second pass checks the first stage (and may take it
+    # again with fewer passes, `RATE_CHANGE_MAX`) as it does in a run that was never stopped
+    whole = MileagePrediction(line=line, max_stages=2, workers=1, folder=tmp_path / "whole").run()
+    np.testing.assert_allclose(second.stage_distance, whole.stage_distance, rtol=1e-12)
+    np.testing.assert_allclose(second.profiles[2][0].z, whole.profiles[2][0].z, rtol=0, atol=1e-15)
+    assert len(first.stage_distance) == 2
     with pytest.raises(ConfigError, match="checkpoint of other inputs"):
         MileagePrediction(line=line, max_stages=2, workers=1, folder=tmp_path, wear_step=0.2e-3).run()
 
@@ -173,3 +177,68 @@ def test_mileage_cli_json(tmp_path, capsys, check_csv_style):
     report = (tmp_path / "m" / "report.html").read_text(encoding="utf-8")
     assert f"ended by the radial wear at the measuring circle limit (maximum 0.1 mm) on {out['wheel_reaching_limit']}" \
         in report
+
+
+def test_wear_rate_change_weighs_each_wheel_by_its_wear():
+    from railwear.mileage.prediction import wear_rate_change
+
+    before = np.zeros((3, 8, 5))
+    before[:, 0, :] = 1.0            # wheel 0: 15 units per pass
+    before[0, 1, 0] = 1e-3           # wheel 1: almost nothing
+    assert wear_rate_change(before, 2.0 * before) == pytest.approx(2.0)   # uniform: the factor itself
+    assert wear_rate_change(2.0 * before, before) == pytest.approx(2.0)   # a fall counts as a rise
+    after = before.copy()
+    after[0, 1, 0] = 1e-1            # x100 on a wheel with a thousandth of the wear: hardly a change
+    assert wear_rate_change(before, after) == pytest.approx((15.0 + 0.1) / (15.0 + 1e-3))
+    after = before.copy()
+    after[:, 0, :] = 0.5             # the wheel that wears halves, another takes over as much: both count
+    after[0, 2, 0] = 7.5
+    assert wear_rate_change(before, after) == pytest.approx((15.0 + 1e-3 + 7.5) / (7.5 + 1e-3))
+    assert wear_rate_change(np.zeros((1, 8, 2)), np.zeros((1, 8, 2))) == 1.0
+
+
+def test_wheel_rate_change_is_the_largest_factor_over_the_wheels_that_wear():
+    from railwear.mileage.prediction import RATE_RELEVANT_SHARE, wheel_rate_change
+
+    before = np.zeros((3, 8, 5))
+    before[:, 0, :] = 1.0            # wheel 0: 15 units per pass
+    before[0, 1, 0] = 1e-3           # wheel 1: almost nothing
+    after = before.copy()
+    after[:, 0, :] = 1.2             # +20 %
+    after[0, 1, 0] = 1e-1            # x100, but below the relevant share of the most worn wheel
+    assert wheel_rate_change(before, after) == pytest.approx(1.2)
+    assert wheel_rate_change(after, before) == pytest.approx(1.2)
+    after[0, 1, 0] = RATE_RELEVANT_SHARE * 18.0 * 1.01  # now relevant: its factor decides
+    assert wheel_rate_change(before, after) == pytest.approx(after[0, 1, 0] / 1e-3)
+    assert wheel_rate_change(np.zeros((1, 8, 2)), np.zeros((1, 8, 2))) == 1.0
+
+
+def test_a_stage_whose_wear_rate_jumps_is_taken_again_with_half_its_passes(monkeypatch):
+    """Step rejection of the wear loop: a stage after which the wear rates change by more than
+    RATE_CHANGE_MAX is taken again from its start with half the passes, down to 1 / 2**MAX_HALVINGS of a
+    stage; with the control off (rate_change_max=None) the stages are those of the wear step alone."""
+    import railwear.mileage.prediction as mp
+
+    line = straight_line(200.0, V70)
+    plain = MileagePrediction(line=line, max_stages=3, workers=1, chunks=1, wear_step=0.5e-3,
+                              rate_change_max=None).run()
+    assert plain.rejected_stages == 0
+    # every pass reports 2.5 times the wear rate of the pass before (above RATE_CHANGE_MAX = 2): the first
+    # stage is rejected until its depth is down to wear_step / 2**MAX_HALVINGS, then accepted
+    calls = {"n": 0}
+    real = mp._run_chunk
+
+    def doubling(task):
+        out = real(task)
+        out["wear"] = out["wear"] * 2.5 ** calls["n"]
+        calls["n"] += 1
+        return out
+
+    monkeypatch.setattr(mp, "_run_chunk", doubling)
+    controlled = MileagePrediction(line=line, max_stages=2, workers=1, chunks=1, wear_step=0.5e-3).run()
+    assert controlled.rejected_stages == mp.MAX_HALVINGS
+    first = controlled.stage_distance[1] - controlled.stage_distance[0]
+    assert first == pytest.approx((plain.stage_distance[1] - plain.stage_distance[0]) / 2 ** mp.MAX_HALVINGS,
+                                  rel=1e-9)
+    with pytest.raises(ConfigError, match="rate_change_max=1.0 is not allowed"):
+        MileagePrediction(line=line, rate_change_max=1.0).run()

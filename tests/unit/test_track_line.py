@@ -355,6 +355,19 @@ def test_condensed_line_cuts_straights_and_curves_and_weights_them_by_length():
         line.condensed(50.0)
 
 
+def test_straight_position_finds_the_last_place_with_the_whole_stretch_on_straight_track():
+    # mixed_line: straight 0-80 m, then transitions and curves, and a last straight of 40 m (655-695 m)
+    line = mixed_line()
+    assert line.straight_position(50.0, 10.0, 0.0) == 50.0            # already on the straight
+    assert line.straight_position(200.0, 10.0, 0.0) == 70.0           # in the curve: back to the straight's end
+    assert line.straight_position(200.0, 10.0, 100.0) is None         # not within reach
+    assert line.straight_position(-30.0, 10.0, -100.0) == -30.0       # before the start: the first section's
+    assert line.straight_position(line.length, 30.0, 0.0) == 50.0     # the last straight (40 m) is too short
+    assert line.straight_position(line.length, 15.0, 0.0) == line.length - 15.0
+    curve_first = Line("c", "test", [Section("curve", 100.0, 500.0, 0.0, speed=20.0),
+                                     Section("transition", 50.0, speed=20.0), Section("straight", 100.0, speed=20.0)])
+    assert curve_first.straight_position(-20.0, 5.0, -500.0) is None  # a line starting in a curve
+
 # ---------------------------------------------------------------- a section's own rails
 MINIPROF = Path(__file__).resolve().parents[1] / "data" / "miniprof"
 

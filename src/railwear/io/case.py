@@ -155,7 +155,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
                               "removal along the surface (0: none)", 0.0, 10.0,
                               reference="Jendel, Wear 253 (2002); Enblom & Berg, Wear 258 (2005)"),
         "wear_step_mm": Field(float, "mm", 0.5, "largest removal depth on any wheel per stage", 0.01, 5.0),
-        "max_stages": Field(int, "-", 80, "most stages before giving up", 1, 500),
+        "rate_change_max": Field(float, "-", 2.0, "stage control: a stage after which the wheels' wear "
+                                 "rates changed by more than this factor (their larger masses per pass summed "
+                                 "over their smaller) is taken again with half its passes (0: stages of the "
+                                 "wear step alone)", 0.0, 100.0,
+                                 reference="step rejection: Hairer, Norsett & Wanner, Solving ODEs I (1993), "
+                                 "sec. II.4"),
+        "max_stages": Field(int, "-", 80, "most stages kept before giving up", 1, 500),
         "section_length_max_m": Field(float, "m", None, "simulate at most this length of every straight and "
                                       "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
     },
@@ -806,7 +812,7 @@ class Case:
                                  method=self.integrator(), creep_model=self.creep_model(),
                                  normal_model=self.normal_model(), start_wheels=self.start_wheels(),
                                  wear_distribution=w["distribution"], smoothing_length=w["smoothing_mm"] * 1e-3,
-                                 **extra)
+                                 rate_change_max=w["rate_change_max"] or None, **extra)
 
     def design_variables(self) -> list:
         """The [optimize] variables as `railwear.optimize.study.DesignVariable`: known numeric keys,

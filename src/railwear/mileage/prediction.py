@@ -42,8 +42,9 @@ from railwear.contact.table import (DEFAULT_NORMAL_MODEL, DEFAULT_PSI_STEP, DEFA
 from railwear.contact.creep import DEFAULT_CREEP_MODEL, creep_model
 from railwear.dynamics.equations import pack
 from railwear.dynamics.layout import D_NF, N_DIAG, STATUS_LINE_END, STATUS_OK
-from railwear.dynamics.simulation import (DEFAULT_METHOD, check_method, geometric_initial_state, integration_step,
-                                          pair_fingerprint, run_kernel, sample_irregularity, sample_line)
+from railwear.dynamics.simulation import (DEFAULT_METHOD, STATUS_MESSAGES, check_method, geometric_initial_state,
+                                          integration_step, pair_fingerprint, run_kernel, sample_irregularity,
+                                          sample_line)
 from railwear.errors import ConfigError, RailwearError
 from railwear.io.results import Column, Result, Table
 from railwear.mileage.limits import LIMITS, WearLimits
@@ -86,6 +87,71 @@ WHEEL_KEYS = tuple(f"wheelset{w + 1}_{side}" for w in range(4) for side in ("rig
 WEAR_SAMPLING = 2e-2
 #: Distance a chunk's simulation starts before the chunk, so that its start transient is not counted [m].
 LEAD_IN = 50.0
+#: Longest distance a chunk's simulation may start before its lead-in to start on straight track [m]
+#: (`MileagePrediction._run_up_start`): the default line's chunk 2 starts 230 m earlier (condensed line).
+MAX_RUN_UP = 500.0
+#: Largest change of the wheels' wear rates within one stage, as a factor (`wear_rate_change`) [-].
+#: The wear loop is Euler's method in distance: a stage runs at the wear rate of its first profile, and
+#: a change of rate within a stage is seen only by the next stage's pass. At s_x = 1 kN/mm a 250 000 km
+#: first stage of 1 mm wear (the optimisation's fidelity) left a tread that made the leading wheelsets
+#: flange a few stages later (the flange's wear rate rising tenfold), and designs 0.45 kN/mm apart gave
+#: mileages 33 % apart; with the stages checked, neither design flanges and both end on radial wear,
+#: 5 % apart (issue 14, item 6; docs/optimize.md). A stage after which the rates differ by more than
+#: this factor is taken again with half its passes (step rejection, as in the step-size control of ODE
+#: solvers: Hairer, Norsett & Wanner, Solving Ordinary Differential Equations I, 1993, sec. II.4). With
+#: a factor of 2, Euler's error of such a stage, about (factor - 1) / 2 of its wear, stays within half.
+RATE_CHANGE_MAX = 2.0
+#: Halvings of one stage at most: a change of rate is located to a quarter of a stage.
+MAX_HALVINGS = 2
+#: A stage has at most this many times the passes of the stage before it, so that after a stage taken
+#: again the loop does not leap over the change it has just located [-].
+STAGE_GROWTH_MAX = 2.0
+#: Largest change of one wheel's wear per pass within a stage [-], for the wheels that carry at least
+#: `RATE_RELEVANT_SHARE` of the most worn wheel's wear (`wheel_rate_change`). The summed change lets one
+#: wheel's change of regime through where the others wear on as before: at s_x = 1, s_y = 2.2 kN/mm the
+#: leading left wheel's wear in the curves rose 3.6-fold in one stage and its flange wore to qR at
+#: 391 000 km; checked wheel by wheel as well, no design at s_x = 1 from s_y = 1 to 10 kN/mm reaches qR
+#: (docs/optimize.md). On the default case the leading wheels' flange wear swings from stage to stage
+#: by factors of 2-5.6: a per-wheel limit of 2 took 15 stages again there (376 s instead of 194 s), 3
+#: takes 2 (208 s).
+WHEEL_RATE_CHANGE_MAX = 3.0
+#: Wheels below this share of the most worn wheel's wear do not enter `wheel_rate_change` [-].
+RATE_RELEVANT_SHARE = 0.1
+
+
+def _wheel_masses(before, after):
+    return np.asarray(before).sum(axis=(0, 2)), np.asarray(after).sum(axis=(0, 2))
+
+
+def wear_rate_change(before: np.ndarray, after: np.ndarray) -> float:
+    """How much the wear rate changed from ``before`` to ``after`` (arrays [section, wheel, bin] of kg per
+    pass) [-]: the sum over the wheels of the larger of each wheel's two masses per pass over the sum of the
+    smaller. A uniform change by a factor f gives f, whether up or down; a change by f of a wheel that
+    carries the share q of the wear gives about 1 + q (f - 1), so that lightly worn wheels, whose rates
+    swing by large factors on little material, do not decide the stages. 1 where nothing wears."""
+    a, b = _wheel_masses(before, after)
+    low = float(np.minimum(a, b).sum())
+    high = float(np.maximum(a, b).sum())
+    if high <= 0:
+        return 1.0
+    return high / low if low > 0 else np.inf
+
+
+def wheel_rate_change(before: np.ndarray, after: np.ndarray) -> float:
+    """Largest factor [-] by which one wheel's wear mass per pass changed from ``before`` to ``after``
+    (arrays [section, wheel, bin] of kg per pass), up or down, over the wheels that wear at least
+    `RATE_RELEVANT_SHARE` of the most worn wheel's mass in either; 1 where nothing wears."""
+    a, b = _wheel_masses(before, after)
+    top = max(float(a.max()), float(b.max()))
+    if top <= 0:
+        return 1.0
+    relevant = np.maximum(a, b) >= RATE_RELEVANT_SHARE * top
+    low = np.minimum(a, b)[relevant]
+    if np.any(low <= 0):
+        return np.inf
+    return float((np.maximum(a, b)[relevant] / low).max())
+
+
 #: Chunks per pass of the line. Fixed, not the number of workers: each chunk's lead-in changes the result
 #: at round-off level and the wear loop amplifies that, so the same inputs must give the same chunks on
 #: any executor (two workers run them in parallel, one runs them in turn).
@@ -146,6 +212,7 @@ class MileageResult(Result):
     message: str = ""
     mass_errors: list = field(default_factory=list)
     limits: WearLimits | None = None      # the limits the run checked
+    rejected_stages: int = 0              # stages taken again with fewer passes (`RATE_CHANGE_MAX`) in this run
 
     def summary(self) -> dict:
         """Mileage, the limit that ended the run, every wheel's measures at the limit and per stage [mm].
@@ -167,6 +234,7 @@ class MileageResult(Result):
              for k, name in enumerate(WHEEL_NAMES)},
             "start_profiles": {name: p.name for name, p in zip(WHEEL_NAMES, self.profiles[0])},
             "stages": len(self.stage_distance) - 1,
+            "rejected_stages": self.rejected_stages,
             "stage_distance_km": [round(float(d) / 1e3, 2) for d in self.stage_distance],
             "measures_per_stage": {short: [[round(m[w][key] * 1e3, 4) for w in range(8)] for m in self.measures]
                                    for short, key in MEASURES.items()},
@@ -340,6 +408,12 @@ class MileagePrediction:
     smoothing_length : float
         Standard deviation of the Gaussian smoothing of each stage's removal [m]
         (:data:`railwear.wear.removal.DEFAULT_SMOOTHING_LENGTH`); 0 switches it off.
+    rate_change_max : float or None
+        Stage control [-] (`RATE_CHANGE_MAX`): a stage after which the wheels' wear rates changed by more
+        than this factor (`wear_rate_change`) is taken again with half its passes, at most `MAX_HALVINGS`
+        times; a stage has at most `STAGE_GROWTH_MAX` times the passes of the one before; and the stage
+        that reaches the limit (or ``distance_max``) is checked by one more pass before the run ends on
+        it. None: stages of the wear step alone, as before 2026-12-20.
     """
 
     vehicle: Vehicle | None = None
@@ -365,6 +439,7 @@ class MileagePrediction:
     distance_max: float | None = None
     wear_distribution: str = DEFAULT_DISTRIBUTION
     smoothing_length: float = DEFAULT_SMOOTHING_LENGTH
+    rate_change_max: float | None = RATE_CHANGE_MAX
 
     def _inputs(self):
         vehicle = self.vehicle or manchester_benchmark_vehicle1()
@@ -386,6 +461,10 @@ class MileagePrediction:
             raise ConfigError(f"smoothing_length={self.smoothing_length!r} m is outside the allowed 0..10 mm")
         if not 1e-5 <= self.wear_step <= 5e-3:
             raise ConfigError(f"wear_step={self.wear_step!r} m is outside the allowed 0.01..5 mm")
+        if self.rate_change_max is not None and not (np.isfinite(self.rate_change_max)
+                                                     and self.rate_change_max > 1):
+            raise ConfigError(f"rate_change_max={self.rate_change_max!r} is not allowed: give a factor > 1, or None "
+                              "for stages of the wear step alone")
         if not 1 <= self.max_stages <= 500:
             raise ConfigError(f"max_stages={self.max_stages!r} is outside 1..500")
         for name in ("wheel_right", "wheel_left"):
@@ -476,6 +555,31 @@ class MileagePrediction:
         starts = [0.0] + ends[:-1]
         return [(a, b, next(k for start, end, k in runs if start <= a < end)) for a, b in zip(starts, ends)]
 
+    def _stage_too_long(self, before, after, depth) -> bool:
+        """Whether the stage that ran with wear ``before`` and led to wear ``after`` [kg per pass per section,
+        wheel and bin] changed the wear rates by more than `rate_change_max` and can still be halved (its
+        depth ``depth`` [m] above the wear step over 2 ** `MAX_HALVINGS`); see `wear_rate_change`."""
+        if self.rate_change_max is None or depth <= self.wear_step / 2 ** MAX_HALVINGS * (1 + 1e-9):
+            return False
+        return (wear_rate_change(before, after) > self.rate_change_max
+                or wheel_rate_change(before, after) > WHEEL_RATE_CHANGE_MAX)
+
+    @staticmethod
+    def _run_up_start(line, start: float, reach: float) -> float:
+        """Where the simulation of a chunk that accumulates wear from ``start`` [m] begins [m].
+
+        At least `LEAD_IN` before the leading wheelset reaches ``start``, and further back, by up to
+        `MAX_RUN_UP`, to the last place where the whole vehicle stands on straight track: the run starts
+        from the geometric state (`geometric_initial_state`: wheelsets centred, no creep), which is the
+        vehicle's state on a straight but not in a curve. Started inside a curve on worn wheels, the
+        wheelsets met the outer rails' flanges with the speed of an impact; on a steep worn flange face
+        that counted as flange climb 3 m after the start (issue 14, item 5). A line without such a
+        straight starts at the lead-in.
+        """
+        latest = start - reach - LEAD_IN
+        found = line.straight_position(latest, reach + 1.0, latest - MAX_RUN_UP)
+        return latest if found is None else found
+
     def run(self) -> MileageResult:
         vehicle, law = self._inputs()
         start_time = time.perf_counter()
@@ -501,54 +605,83 @@ class MileagePrediction:
         wheels = start
         radius = [self.pair.wheel_radius_right, self.pair.wheel_radius_left] * 4
         stage_distance, profiles, wear_list, passes, measures, timing, mass_errors = [0.0], [wheels], [], [], [], [], []
+        stage_depths = []  # largest removal depth of each stage [m]
         measures.append([self._measures(wheels[k], reference[k]) for k in range(8)])
         folder = Path(self.folder) if self.folder else None
         fingerprint = self._fingerprint(vehicle, law)
         resumed = self._resume(folder, fingerprint) if folder else None
         if resumed:
-            stage_distance, profiles, wear_list, passes, measures, timing, mass_errors = resumed
+            stage_distance, profiles, wear_list, passes, measures, timing, mass_errors, stage_depths = resumed
             wheels = profiles[-1]
         reach = vehicle.bogie_semi_spacing + vehicle.wheelbase_semi
         chunks = self._chunks(line)
         rail_sets = self._rail_sets(line)[0]
         result_limit = None
-        first_stage = len(profiles) - 1
+        stage = len(profiles) - 1
+        retake = None      # (wear per pass, passes, table and dynamics time [s]) of a stage taken again
+        ending = None      # ("limit", crossing) or ("distance", None): how the last stage ends the run, once checked
+        runs = 0           # dynamics passes of this call, rejected stages included
+        rejected = 0       # stages taken again with fewer passes
         if resumed and len(measures) >= 2:  # a resumed run that had already ended does not go on
-            result_limit = self._crossing(stage_distance, measures)
+            crossing = self._crossing(stage_distance, measures)
             done = self.distance_max is not None and stage_distance[-1] >= self.distance_max * (1 - 1e-12)
-            if result_limit or done:
-                first_stage = self.max_stages
-        for stage in range(first_stage, self.max_stages):
+            if crossing and (self.rate_change_max is None or stage >= self.max_stages):
+                result_limit, stage = crossing, self.max_stages
+            elif done and self.rate_change_max is None:
+                stage = self.max_stages
+            elif crossing or done:  # its last stage is checked as an uninterrupted run checks it
+                ending = ("limit", crossing) if crossing else ("distance", None)
+        while stage < self.max_stages and runs < 2 * self.max_stages + 10:
             t0 = time.perf_counter()
-            tables = self._tables(executor, vehicle, [p for rails in rail_sets for p in self._pairs(wheels, rails)])
-            t1 = time.perf_counter()
-            # one packed model per rail set for the whole line (tables' patch data computed once), shared by
-            # the chunks on those rails
-            first, last = -reach - LEAD_IN - 2.0, line.length + reach + 2.0
-            line_grid = sample_line(line, first - reach, last + reach)
-            irregularity_grid = sample_irregularity(self.irregularity, first, last)
-            models = [pack(vehicle, tables[4 * k:4 * k + 4], line_grid, irregularity_grid, self.creep_model)
-                      for k in range(len(rail_sets))]
-            tasks = []
-            for index, (a, b, rails) in enumerate(chunks):
-                model = models[rails]
-                sim_start, sim_end = a - reach - LEAD_IN, b + reach + 1.0
-                speed = float(line.speed(np.clip(a, 0, line.length)))
-                x0 = geometric_initial_state(vehicle, line, sim_start)
-                tasks.append({"model": model, "x0": x0, "s_end": sim_end, "method": self.method,
-                              "step": integration_step(model, speed, self.method), "speed": speed,
-                              "section_bounds": bounds, "bins": bins, "acc_start": a, "acc_end": b, "law": law,
-                              "distribution": self.wear_distribution, "chunk": index, "rail_set": rails})
-            outputs = executor.map(_run_chunk, tasks)
-            bad = [o for o in outputs if o["status"] not in (STATUS_OK, STATUS_LINE_END)]
-            if bad:
-                raise RailwearError(f"stage {stage + 1}: the dynamics stopped in chunk {bad[0]['chunk']} "
-                                    f"at s = {bad[0]['last_s']:.1f} m (status {bad[0]['status']}: "
-                                    "derailment or divergence); the profiles may have worn beyond what the "
-                                    "contact model covers")
-            # sections simulated shorter than they are stand for their whole length
-            wear = sum(o["wear"] for o in outputs) * weights[:, None, None]
-            t2 = time.perf_counter()
+            if retake is None:
+                runs += 1
+                tables = self._tables(executor, vehicle, [p for rails in rail_sets for p in self._pairs(wheels, rails)])
+                t1 = time.perf_counter()
+                # one packed model per rail set for the whole line (tables' patch data computed once), shared by
+                # the chunks on those rails
+                first, last = -reach - LEAD_IN - MAX_RUN_UP - 2.0, line.length + reach + 2.0
+                line_grid = sample_line(line, first - reach, last + reach)
+                irregularity_grid = sample_irregularity(self.irregularity, first, last)
+                models = [pack(vehicle, tables[4 * k:4 * k + 4], line_grid, irregularity_grid, self.creep_model)
+                          for k in range(len(rail_sets))]
+                tasks = []
+                for index, (a, b, rails) in enumerate(chunks):
+                    model = models[rails]
+                    sim_start, sim_end = self._run_up_start(line, a, reach), b + reach + 1.0
+                    speed = float(line.speed(np.clip(a, 0, line.length)))
+                    x0 = geometric_initial_state(vehicle, line, sim_start)
+                    tasks.append({"model": model, "x0": x0, "s_end": sim_end, "method": self.method,
+                                  "step": integration_step(model, speed, self.method), "speed": speed,
+                                  "section_bounds": bounds, "bins": bins, "acc_start": a, "acc_end": b, "law": law,
+                                  "distribution": self.wear_distribution, "chunk": index, "rail_set": rails})
+                outputs = executor.map(_run_chunk, tasks)
+                bad = [o for o in outputs if o["status"] not in (STATUS_OK, STATUS_LINE_END)]
+                if bad:
+                    raise RailwearError(f"stage {stage + 1}: the dynamics stopped in chunk {bad[0]['chunk']} "
+                                        f"at s = {bad[0]['last_s']:.1f} m (status {bad[0]['status']}: "
+                                        f"{STATUS_MESSAGES.get(bad[0]['status'], 'divergence')}); the profiles may "
+                                        "have worn beyond what the contact model covers")
+                # sections simulated shorter than they are stand for their whole length
+                wear = sum(o["wear"] for o in outputs) * weights[:, None, None]
+                t2 = time.perf_counter()
+                if wear_list and self._stage_too_long(wear_list[-1], wear, stage_depths[-1]):
+                    # the wear rate changed too much within the last stage: take it again with half its passes
+                    retake = (wear_list[-1], passes[-1] / 2, t1 - t0, t2 - t1)  # the stage is charged its cost
+                    for history in (stage_distance, profiles, measures, wear_list, passes, timing, mass_errors,
+                                    stage_depths):
+                        history.pop()
+                    wheels = profiles[-1]
+                    stage -= 1
+                    ending = None
+                    rejected += 1
+                    continue
+                if ending:  # the stage that ended the run holds: the run ends there
+                    result_limit = ending[1]
+                    break
+            else:
+                wear, half, table_time, dynamics_time = retake
+                t1, t2 = t0 - dynamics_time, t0
+                t0 = t1 - table_time
             # one pass -> wear step
             per_wheel = wear.sum(axis=0)
             trial = [remove(wheels[k], bins, per_wheel[k], radius[k], self.smoothing_length) for k in range(8)]
@@ -556,6 +689,11 @@ class MileagePrediction:
             if depth <= 0:
                 raise RailwearError("no wear on any wheel in one pass of the line: check the wear law and line")
             n_pass = self.wear_step / depth
+            if retake is not None:
+                n_pass = half
+            elif passes and self.rate_change_max is not None:  # grow at most twice the last stage's passes
+                n_pass = min(n_pass, STAGE_GROWTH_MAX * passes[-1])
+            retake = None
             if self.distance_max is not None:  # the last stage ends on the distance asked for
                 n_pass = min(n_pass, (self.distance_max - stage_distance[-1]) / self.line.length)
             updates = [remove(wheels[k], bins, per_wheel[k] * n_pass, radius[k], self.smoothing_length)
@@ -565,34 +703,41 @@ class MileagePrediction:
             t3 = time.perf_counter()
             wear_list.append(wear)
             passes.append(n_pass)
+            stage_depths.append(n_pass * depth)
             mass_errors.append(max(abs(u.mass_error) for u in updates))
             timing.append({"tables": t1 - t0, "dynamics": t2 - t1, "wear and profile update": t3 - t2})
             stage_distance.append(stage_distance[-1] + n_pass * self.line.length)
             profiles.append(new_wheels)
             measures.append(new_measures)
             wheels = new_wheels
+            stage += 1
             if folder:
                 self._checkpoint(folder, fingerprint, stage_distance, profiles, wear_list, passes, measures, timing,
-                                 mass_errors)
-            result_limit = self._crossing(stage_distance, measures)
+                                 mass_errors, stage_depths)
+            crossing = self._crossing(stage_distance, measures)
             if self.progress:
-                self.progress(stage + 1, self._fraction_of_limit(measures[0], new_measures), result_limit)
-            if result_limit:
+                self.progress(stage, self._fraction_of_limit(measures[0], new_measures), crossing)
+            reached = self.distance_max is not None and stage_distance[-1] >= self.distance_max * (1 - 1e-12)
+            if (crossing or reached) and (self.rate_change_max is None or stage >= self.max_stages):
+                result_limit = crossing
                 break
-            if self.distance_max is not None and stage_distance[-1] >= self.distance_max * (1 - 1e-12):
-                break
+            if crossing or reached:  # the next pass checks this stage before the run ends on it
+                ending = ("limit", crossing) if crossing else ("distance", None)
         mileage, limit, wheel = result_limit if result_limit else (None, None, None)
         reached = self.distance_max is not None and stage_distance[-1] >= self.distance_max * (1 - 1e-12)
         if result_limit:
             message = f"{limit} limit reached on {wheel} after {mileage / 1e3:.0f} km"
         elif reached:
             message = f"ran the {self.distance_max / 1e3:.0f} km asked for without reaching a wear limit"
+        elif stage < self.max_stages:
+            message = (f"no wear limit after {runs} passes of the dynamics ({len(profiles) - 1} stages kept, "
+                       f"{rejected} taken again with fewer passes; {stage_distance[-1] / 1e3:.0f} km)")
         else:
             message = f"no wear limit within {self.max_stages} stages ({stage_distance[-1] / 1e3:.0f} km)"
         return MileageResult(mileage, limit, wheel, np.asarray(stage_distance), profiles, wear_list,
                              np.asarray(passes), measures, bins, names, timing, time.perf_counter() - start_time,
                              success=result_limit is not None or reached, message=message, mass_errors=mass_errors,
-                             limits=self.limits)
+                             limits=self.limits, rejected_stages=rejected)
 
     # ------------------------------------------------------------------ helpers
     def _tables(self, executor, vehicle, pairs) -> list:
@@ -639,7 +784,8 @@ class MileagePrediction:
                         best = (float(s), name, WHEEL_NAMES[k])
         return best
 
-    def _checkpoint(self, folder: Path, fingerprint, distance, profiles, wear, passes, measures, timing, errors):
+    def _checkpoint(self, folder: Path, fingerprint, distance, profiles, wear, passes, measures, timing, errors,
+                    depths):
         folder.mkdir(parents=True, exist_ok=True)
         stage = len(profiles) - 1
         np.savez_compressed(folder / f"checkpoint_stage_{stage:03d}.npz",
@@ -647,7 +793,7 @@ class MileagePrediction:
                             wear=wear[-1])
         state = {"fingerprint": fingerprint, "stages": stage, "distance": list(map(float, distance)),
                  "passes": list(map(float, passes)), "timing": timing, "mass_errors": list(map(float, errors)),
-                 "measures": measures}
+                 "measures": measures, "stage_depths": list(map(float, depths))}
         tmp = folder / "checkpoint.json.tmp"
         tmp.write_text(json.dumps(state), encoding="utf-8")
         tmp.replace(folder / "checkpoint.json")  # atomic: a kill never leaves a half-written checkpoint
@@ -667,5 +813,7 @@ class MileagePrediction:
                 profiles.append([Profile(f["y"][k], f["z"][k], "wheel", template[k].name,
                                          template[k].source + "; worn") for k in range(8)])
                 wear.append(f["wear"])
+        # a checkpoint without the stages' depths (before 2026-12-20) lets every stage be taken again
+        depths = state.get("stage_depths", [self.wear_step] * state["stages"])
         return (state["distance"], profiles, wear, state["passes"], state["measures"], state["timing"],
-                state["mass_errors"])
+                state["mass_errors"], depths)

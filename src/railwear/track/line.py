@@ -721,6 +721,25 @@ class Line:
         return _line_from_rows(rows, labels, name=line_name, source=source, where=str(path),
                                rails=_RailLoader(path.parent))
 
+    def straight_position(self, latest: float, half_length: float, earliest: float) -> float | None:
+        """The largest distance s [m], ``earliest <= s <= latest``, at which the stretch from s - half_length to
+        s + half_length [m] lies on straight track (straight sections only: no curvature, no cant); None if
+        there is none. Before the line's start the track counts as its first section."""
+        best = None
+        runs = []  # consecutive straight sections merged: [start, end] [m]
+        for span in self.spans():
+            if span.section.kind != "straight":
+                continue
+            if runs and runs[-1][1] == span.start:
+                runs[-1][1] = span.end
+            else:
+                runs.append([-np.inf if span.index == 0 else span.start, span.end])
+        for start, end in runs:
+            s = min(latest, end - half_length)
+            if s - half_length >= start and s >= earliest and (best is None or s > best):
+                best = float(s)
+        return best
+
     def condensed(self, max_section_length: float) -> tuple["Line", np.ndarray]:
         """A shorter line that stands for this one, and the weight of each of its sections [-].
 

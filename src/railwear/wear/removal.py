@@ -17,7 +17,7 @@ Steps:
    z(y); where moved points would fold back (a concave corner worn deeper than its radius) the envelope
    is kept. The offset's curvature terms and the envelope make the removed mass differ from the wear
    (by up to 2 % on a deeply worn, steep flange face); d is rescaled until they agree to 1e-6, at most
-   six times (``mass_error``, tested < 0.1 %).
+   twelve times, in proportion and then by the secant (``mass_error``, tested < 0.1 %).
 
 Why along the normal: on a flange face at 70-80 degrees a normal depth d is a lateral shift d sin(theta)
 of the face; the earlier version raised z(y) by d / cos(theta) at fixed y, which is right only while d
@@ -58,6 +58,10 @@ WORN_PROFILE_SPACING = 5e-5
 #: limit its groove index is 0.48 mm with 6 mm (measured worn wheels: 0.16-0.36 mm) and 1.40 mm with 3 mm
 #: (that run still had up to 2.3 % of mass error on the flange face); the tread is smooth from 2 mm on.
 DEFAULT_SMOOTHING_LENGTH = 6e-3
+#: Relative agreement of the removed mass with the wear that ends the depth's rescaling [-].
+MASS_TOLERANCE = 1e-6
+#: Rescalings of the depth at most.
+MAX_RESCALINGS = 12
 
 
 @dataclass
@@ -148,12 +152,22 @@ def remove(profile: Profile, bins: Bins, wear_mass: np.ndarray, wheel_radius: fl
     depth = per_arc / (2 * np.pi * radius)
     worn_profile = _offset(profile, y, z, sin_theta, cos_theta, depth)
     removed = removed_mass(profile, worn_profile, wheel_radius, density)
-    for _ in range(6):  # the offset's curvature terms and the envelope: rescale the depth (~linear)
-        if not (removed > 0 and total > 0) or abs(removed / (total * density) - 1.0) < 1e-6:
+    # the offset's curvature terms and the envelope make the removed mass a little non-linear in the
+    # depth: scale the depth by c, first in proportion, then by the secant through the last two scales
+    # (where the envelope folds a steep face, the proportional rescaling alone stalled at 0.8 %)
+    target = total * density
+    scale, previous = 1.0, None
+    base = depth
+    for _ in range(MAX_RESCALINGS):
+        if not (removed > 0 and total > 0) or abs(removed / target - 1.0) < MASS_TOLERANCE:
             break
-        depth = depth * (total * density / removed)
-        worn_profile = _offset(profile, y, z, sin_theta, cos_theta, depth)
+        slope = None if previous is None else (removed - previous[1]) / (scale - previous[0])
+        new_scale = scale + (target - removed) / slope if slope and slope > 0 else scale * target / removed
+        previous = (scale, removed)
+        scale = new_scale
+        worn_profile = _offset(profile, y, z, sin_theta, cos_theta, base * scale)
         removed = removed_mass(profile, worn_profile, wheel_radius, density)
+    depth = base * scale
     area_bins = np.bincount(index[inside], weights=(smoothed * step / (2 * np.pi * radius))[inside],
                             minlength=bins.count)
     depth_bins = np.bincount(index[inside], weights=depth[inside], minlength=bins.count) / np.maximum(per_bin_nodes, 1)

@@ -157,8 +157,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "wear_step_mm": Field(float, "mm", 0.5, "largest removal depth on any wheel per stage", 0.01, 5.0),
         "rate_change_max": Field(float, "-", 2.0, "stage control: a stage after which the wheels' wear "
                                  "rates changed by more than this factor (their larger masses per pass summed "
-                                 "over their smaller) is taken again with half its passes (0: stages of the "
-                                 "wear step alone)", 0.0, 100.0,
+                                 "over their smaller), or one wheel's more than 3-fold, is taken again with half "
+                                 "its passes (0: stages of the wear step alone)", 0.0, 100.0,
                                  reference="step rejection: Hairer, Norsett & Wanner, Solving ODEs I (1993), "
                                  "sec. II.4"),
         "max_stages": Field(int, "-", 80, "most stages kept before giving up", 1, 500),

@@ -433,7 +433,8 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
     if as_json:
         _print_json(summary)
     else:
-        Console().print(f"{result.message}; {summary['stages']} stages in {summary['wall_time_s']} s; "
+        again = f" ({summary['rejected_stages']} taken again)" if summary.get("rejected_stages") else ""
+        Console().print(f"{result.message}; {summary['stages']} stages{again} in {summary['wall_time_s']} s; "
                         f"report {report}", highlight=False)
     return 0 if result.success else 1
 

@@ -220,7 +220,7 @@ def test_a_stage_whose_wear_rate_jumps_is_taken_again_with_half_its_passes(monke
     import railwear.mileage.prediction as mp
 
     line = straight_line(200.0, V70)
-    plain = MileagePrediction(line=line, max_stages=3, workers=1, chunks=1, wear_step=0.5e-3,
+    plain = MileagePrediction(line=line, max_stages=1, workers=1, chunks=1, wear_step=0.5e-3,
                               rate_change_max=None).run()
     assert plain.rejected_stages == 0
     # every pass reports 2.5 times the wear rate of the pass before (above RATE_CHANGE_MAX = 2): the first

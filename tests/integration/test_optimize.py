@@ -16,11 +16,15 @@ from railwear.parallel import DaskExecutor, LocalExecutor, SerialExecutor
 
 #: A 0.6 km line with one 500 m curve, a 0.3 mm hollow-depth limit reached within the first 2 mm stage (the
 #: radial wear at the measuring circle stays below 0.1 mm in it) and a coarse stability scan: one
-#: evaluation takes about 2 s, and it still runs every part of the real one.
+#: evaluation takes about 2 s, and it still runs every part of the real one but the stage control, which
+#: would check and retake its one stage (tested in tests/integration/test_mileage.py).
 SMALL_CASE = """
 [case]
 name = "small"
 source = "railwear tests"
+
+[wear]
+rate_change_max = 0.0
 
 [line]
 name = "small line"

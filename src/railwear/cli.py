@@ -646,7 +646,7 @@ def calibrate(case_file, measured, at_km, fit, out_dir, workers, as_json, overri
 def demo(ctx, out_dir, as_json, contact_only):
     """Run the packaged default case: the contact study of S1002 on 54E1 1:40, then the optimisation of the
     axlebox-guidance stiffnesses for maximum mileage on the default 30 km line, with its mileage map
-    (about 11 minutes on two cores)."""
+    (more than 20 minutes on two cores since the wear loop's stage control)."""
     from railwear.contact.study import default_pair
 
     from railwear.report import build_report

@@ -112,8 +112,8 @@ STAGE_GROWTH_MAX = 2.0
 #: leading left wheel's wear in the curves rose 3.6-fold in one stage and its flange wore to qR at
 #: 391 000 km; checked wheel by wheel as well, no design at s_x = 1 from s_y = 1 to 10 kN/mm reaches qR
 #: (docs/optimize.md). On the default case the leading wheels' flange wear swings from stage to stage
-#: by factors of 2-5.6: a per-wheel limit of 2 took 15 stages again there (376 s instead of 194 s), 3
-#: takes 2 (208 s).
+#: by factors of 2-5.6: a per-wheel limit of 2 took 15 stages again there (376 s instead of 194 s, measured
+#: on a machine that may have been shared), 3 takes 2.
 WHEEL_RATE_CHANGE_MAX = 3.0
 #: Wheels below this share of the most worn wheel's wear do not enter `wheel_rate_change` [-].
 RATE_RELEVANT_SHARE = 0.1

@@ -113,19 +113,83 @@ def test_block_jacobian_is_the_velocity_jacobian_of_the_right_hand_side(straight
         assert np.allclose(jq, J[np.ix_(30 + idx, idx)], rtol=1e-12, atol=1e-9)
 
 
-def test_flange_contact_is_integrated_by_rk4_substeps():
-    """In a 300 m curve without cant the leading outer wheel runs on its flange: those steps go to RK4 at
-    its stable step, and the flange force agrees with RK4's."""
+@pytest.fixture(scope="module")
+def flanging():
+    """A 300 m curve without cant at 70 km/h: the leading outer wheel runs on its flange. Both integrators'
+    runs, and a packed model with a recorded state in steady flange contact."""
     line = curve_line(300.0, 0.0, V70, curve_length=150, transition_length=40)
     runs = {method: Simulation(line=line, start=60.0, end=200.0, method=method).run() for method in ("ros2", "rk4")}
+    sim = Simulation(line=line, start=60.0, end=200.0)
+    model = sim.prepare()[0]
+    ros = runs["ros2"]
+    steady = np.flatnonzero(ros.distance > 180.0)[0]
+    return runs, model, ros.state[steady].copy()
+
+
+def _flanging_wheel(x, model):
+    _, diag, _, jac = rhs_numpy(x, model, jacobian=True)
+    k = int(np.argmax(diag[:, K.D_NF]))
+    assert diag[k, K.D_NF] > 1e3 and jac[k, K.J_PEN] > 0, "the state should be in flange contact"
+    return k, jac
+
+
+def test_steady_flange_contact_stays_implicit_and_agrees_with_rk4(flanging):
+    """The flange's spring is in J while it is in contact, so only the steps on which a flange closes go
+    to RK4; the quasi-static flange force in the curve agrees with RK4's."""
+    runs, *_ = flanging
     ros, rk4 = runs["ros2"], runs["rk4"]
     assert ros.success and rk4.success
-    assert ros.explicit_substeps > 0
+    in_contact = (ros.wheels[:, :, K.D_NF].max(axis=1) > 0).mean()
+    assert in_contact > 0.5, "the case should flange for most of its length"
+    # before the flange was in J every step in contact went to RK4 (more than half of them here); the
+    # onsets are a few dozen steps on entering the curve
+    assert ros.explicit_substeps < 0.02 * in_contact * ros.steps
     steady = lambda r: r.wheels[(r.distance > 170.0), :, K.D_NF].max(axis=1).mean()  # noqa: E731
     assert steady(rk4) > 1e3, "the case should have flange contact"
     # quasi-static flange force in the curve: both integrators resolve it; 1 % covers the residual
     # oscillation sampled at different instants
     assert steady(ros) == pytest.approx(steady(rk4), rel=0.01)
+
+
+def test_compiled_rosenbrock_steps_in_flange_contact_equal_the_numpy_twin(flanging):
+    """With the flange's stiffness and friction damping in J: the kernel's block LU against the twin's
+    dense solve, round-off only."""
+    _, model, x0 = flanging
+    _flanging_wheel(x0, model)
+    h = integration_step(model, V70, "ros2")
+    compiled = _kernel_steps("ros2", model, x0, h, 3)
+    x = x0.copy()
+    for step in range(1, 4):
+        x = rosenbrock_step_numpy(x, h, TABLEAUS["ros2"], model)
+        change = x - x0
+        assert np.abs(compiled[step] - x0 - change).max() <= 1e-9 * np.abs(change).max()
+
+
+def test_flange_stiffness_in_the_jacobian_is_the_lateral_force_tangent(flanging):
+    """The flange's entry of the position Jacobian against central differences of the twin's right-hand
+    side in the wheelset's lateral position (the track mass held). J closes the gap at the rate of a
+    rigid shift, sin(gamma_f), and leaves out the wheelset's roll and lift that the table holds (which
+    halve that rate here) and the change of the flange's patch curve and contact angle with the shift
+    (which make up most of it): 21 % above the tangent in this state. A W-method needs only the stiff
+    part of J, and a J above the tangent damps rather than excites, so the bound is 30 %, not round-off."""
+    _, model, x = flanging
+    k, jac = _flanging_wheel(x, model)
+    w, side = divmod(k, 2)
+    J = rosenbrock_jacobian_numpy(model, jac)
+    idx = block_coordinates(w)
+    row = 30 + idx[0]
+    tangent = J[row, idx[0]]
+    # the flange's share of the tangent: without it J holds only the primary's lateral spring
+    jac_open = jac.copy()
+    jac_open[:, K.J_KF] = 0.0
+    primary = rosenbrock_jacobian_numpy(model, jac_open)[row, idx[0]]
+    assert abs(tangent) > 10 * abs(primary), "the flange's spring should dominate the lateral stiffness"
+    dy = 2e-7
+    xp, xm = x.copy(), x.copy()
+    xp[idx[0]] += dy
+    xm[idx[0]] -= dy
+    numeric = (rhs_numpy(xp, model)[0][row] - rhs_numpy(xm, model)[0][row]) / (2 * dy)
+    assert tangent == pytest.approx(numeric, rel=0.3)
 
 
 def test_explicit_limit_binds_only_for_a_nearly_rigid_primary(straight):

@@ -31,7 +31,8 @@ from railwear.dynamics.layout import (A_B, A_C, B0, C_PX0, C_PY0, C_SX, C_SY, C_
                                       D_B, D_BF, D_FS, D_FX, D_FY, D_GX, D_GY, D_MZ, D_NF, D_NT, D_P, D_PEN, D_PHI,
                                       D_Q, D_R, D_S, D_VS, D_WY, D_WYF, D_Y, E_MOD, F_AB, F_CHI, F_COS, F_GAP, F_M,
                                       F_N, F_R, F_SIN, F_WY, F_X, F_Y, G_MOD, GRAVITY, H_COG, I_B, I_C, I_WY, I_WZ,
-                                      IRR_DS, IRR_S0, J_COS, J_D, J_F11, J_F22, J_F23, J_PEN, J_R, J_X, K_T, K_YAW,
+                                      IRR_DS, IRR_S0, J_CF, J_COS, J_D, J_F11, J_F22, J_F23, J_KF, J_PEN, J_R,
+                                      J_X, K_T, K_YAW,
                                       L_CANT, L_DKAPPA, L_KAPPA, L_SPEED, LINE_DS, LINE_S0, M_B, M_C, M_T, M_W, MU,
                                       MU_F, N_DIAG, N_DYN, N_JAC, NU, Q0, R0, STATUS_DIVERGED, STATUS_FLANGE_CLIMB,
                                       STATUS_LINE_END, STATUS_OK, STATUS_OUTSIDE_TABLE, T_AB, T_C11, T_C22, T_C23,
@@ -316,6 +317,36 @@ def load_split(cb, load, cos_t, gap_f, cos_f, vertical_f, u0):
 
 
 @njit(cache=True, inline="always")
+def _friction_damping(n_f, cos_f, vyf, vreg, mu_f):
+    """Lateral damping [N s/m] of the flange's regularised sliding friction -mu N v / sqrt(v^2 + v_reg^2)
+    on the wheelset's lateral velocity: its slip's lateral component is cos(gamma_f) times that velocity,
+    and its force acts with cos(gamma_f) laterally; ``vreg`` [m/s] is the regularised slip speed."""
+    return mu_f * n_f * cos_f * cos_f * (vreg * vreg - vyf * vyf) / (vreg * vreg * vreg)
+
+
+@njit(cache=True, inline="always")
+def flange_lateral_jacobian(n_t, n_f, dv, gap_f, cos_t, cos_f, sin_f, vertical_f, vyf, vreg, mu_f, e_t, e_f):
+    """Lateral stiffness [N/m] and damping [N s/m] of a flange contact of the load split (`load_split`)
+    between the wheelset and its track mass, for the Rosenbrock Jacobian.
+
+    A rigid lateral shift dy towards the flange closes its normal gap by sin(gamma_f) dy, its vertical
+    gap gap_f by tan(gamma_f) dy. The wheel load is held (the wheel is lowered by dv until the patches
+    carry it), so the flange's normal force grows by the series combination of the two patches'
+    vertical stiffnesses, dN/d dv = e N / (the patch's vertical approach) with ``e_t``, ``e_f`` [-] the
+    slopes d ln N / d ln(approach) of their patch curves there; its lateral component adds
+    sin(gamma_f). Left out: the wheelset's roll and lift with the shift, which the table holds and which
+    slow the gap's closing, and the change of the contact angles, of the flange's patch curve and of
+    the friction along the shift (in a steady 300 m curve J is 21 % above the tangent,
+    tests/unit/test_rosenbrock.py). A W-method keeps its order for any J (Hairer & Wanner, Solving ODEs
+    II, sec. IV.7); J only has to hold the stiff part."""
+    s_t = e_t * n_t / dv
+    s_f = e_f * n_f / (dv - gap_f)
+    dn_dgap = s_f * s_t * cos_t / (s_t * cos_t + s_f * vertical_f)
+    k_f = sin_f * sin_f / max(cos_f, MIN_FLANGE_COS) * dn_dgap
+    return k_f, _friction_damping(n_f, cos_f, vyf, vreg, mu_f)
+
+
+@njit(cache=True, inline="always")
 def creep_secant(model, a, b, normal_force, gx, gy, phi, friction, shear_modulus, c11, c22, c23, rolling_speed,
                  parameters, secant, f11, f22, f23):
     """Secant factor [-] of the creep model for the Rosenbrock Jacobian's creep damping: the model's
@@ -590,6 +621,8 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
             ffx = 0.0
             ffy = 0.0
             vs = 0.0
+            k_f = 0.0
+            c_f = 0.0
             b_f = 0.0
             a_f = 0.0
             delta_f = 0.0
@@ -626,6 +659,11 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
                     vs = np.sqrt(vxf * vxf + vyf * vyf)
                     ffx = -P[MU_F] * n_f * vxf / vreg
                     ffy = -P[MU_F] * n_f * vyf / vreg
+                    if n_t > 0.0:
+                        k_f, c_f = flange_lateral_jacobian(n_t, n_f, dv, gap_f, cos_t, cos_f, sin_f, vertical_f,
+                                                           vyf, vreg, P[MU_F],
+                                                           level_slope(cbuf, T_LN, ut, LEVEL_EXPONENTS[0]),
+                                                           level_slope(cbuf, F_LN, uf, LEVEL_EXPONENTS[0]))
                     j = _level_bracket(uf)
                     _fill(dyn[w], side, nodes, cbuf, F_LA + j, F_LA + j + 2)
                     _fill(dyn[w], side, nodes, cbuf, F_LB + j, F_LB + j + 2)
@@ -661,6 +699,11 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
                     vreg = np.sqrt(vxf * vxf + vyf * vyf + P[V_REG] * P[V_REG])
                     ffx = -P[MU_F] * n_f * vxf / vreg
                     ffy = -P[MU_F] * n_f * vyf / vreg
+                    # the Jacobian: the Hertzian spring's tangent 3/2 N / pen along the normal's lateral
+                    # component (a rigid shift closes the normal gap by sin(gamma_f) dy), and the sliding
+                    # friction's lateral damping
+                    k_f = 1.5 * n_f / pen * sin_f * sin_f
+                    c_f = _friction_damping(n_f, cos_f, vyf, vreg, P[MU_F])
                     c = _cbrt(hertz * n_f / cbuf[F_AB])
                     b_f = cbuf[F_N] * c
                     a_f = cbuf[F_M] * c
@@ -709,6 +752,8 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
             jac[k, J_X] = cbuf[T_X]
             jac[k, J_COS] = cos_t
             jac[k, J_PEN] = pen
+            jac[k, J_KF] = k_f
+            jac[k, J_CF] = c_f
             if not want_diag:
                 continue
             diag[k, D_NT] = n_t
@@ -823,7 +868,8 @@ def wheelset_creep_jacobian(P, jac, w, out):
     JACOBIAN_CREEPAGE_FLOOR): per wheel, the longitudinal
     creepage depends on a = (0, -d, -r, 1, 0, 0) . v / V, the lateral one on b = s (1, x_c, 0, 0, -1_R,
     -1_L) . v / (V cos), the spin on psi-dot cos / V; D = sum eps / V (f11 a a^T + f22 b b^T + f23 s cos^2
-    b e_psi^T - f23 s e_psi b^T), and J_vv = -M^-1 D. Written into ``out`` (6, 6)."""
+    b e_psi^T - f23 s e_psi b^T) + c_f g g^T with the flange friction's lateral damping c_f (``J_CF``) on
+    g = (1, 0, 0, 0, -1_R, -1_L), and J_vv = -M^-1 D. Written into ``out`` (6, 6)."""
     for i in range(6):
         for j in range(6):
             out[i, j] = 0.0
@@ -853,6 +899,12 @@ def wheelset_creep_jacobian(P, jac, w, out):
         out[it, 0] += f22 * bt * b0
         out[it, 1] += f22 * bt * b1 + f23 * sk * c * c * bt
         out[it, it] += f22 * bt * bt
+        # the flange's sliding friction between the wheelset and its track mass (0 off the flange)
+        cf = jac[k, J_CF]
+        out[0, 0] += cf
+        out[0, it] -= cf
+        out[it, 0] -= cf
+        out[it, it] += cf
     for i in range(6):
         inv_m = 1.0 / _block_inertia(P, i)
         for j in range(6):
@@ -992,23 +1044,35 @@ def _lu6_solve(A, piv, b):
 
 
 @njit(cache=True)
-def ros2_matrices(P, jac, jv, jq, gh, LU, piv, first=0, stop=N_WHEELSETS):
+def ros2_matrices(P, jac, jv, jq, jqe, gh, LU, piv, first=0, stop=N_WHEELSETS):
     """Factor W = I - gh J_vv - gh^2 J_vq per block ``first`` .. ``stop`` - 1 (gh = gamma h [s]): for each
     wheelset J_vv the creep damping at the current state plus the constant ``jv``, J_vq the constant
-    ``jq``; blocks 4 and 5 are the bogie frames' constant vertical blocks of the spatial model
+    ``jq`` plus the flanges' lateral stiffness at the current state (``J_KF``), written into ``jqe`` for
+    :func:`ros2_solve`; blocks 4 and 5 are the bogie frames' constant vertical blocks of the spatial model
     (:func:`frame_vertical_jacobian`), which the driver factors once per run since gh does not change.
     The positions enter through q' = v and are eliminated in :func:`ros2_solve`."""
     for w in range(first, stop):
         A = LU[w]
+        for i in range(6):
+            for j in range(6):
+                jqe[w, i, j] = jq[w, i, j]
         if w < N_WHEELSETS:
             wheelset_creep_jacobian(P, jac, w, A)
+            for side in range(2):
+                kf = jac[2 * w + side, J_KF]
+                if kf > 0.0:  # the flange's spring between the wheelset (0) and its track mass (4 + side)
+                    it = 4 + side
+                    jqe[w, 0, 0] -= kf / P[M_W]
+                    jqe[w, 0, it] += kf / P[M_W]
+                    jqe[w, it, 0] += kf / P[M_T]
+                    jqe[w, it, it] -= kf / P[M_T]
         else:
             for i in range(6):
                 for j in range(6):
                     A[i, j] = 0.0
         for i in range(6):
             for j in range(6):
-                A[i, j] = -gh * (A[i, j] + jv[w, i, j]) - gh * gh * jq[w, i, j]
+                A[i, j] = -gh * (A[i, j] + jv[w, i, j]) - gh * gh * jqe[w, i, j]
             A[i, i] += 1.0
         _lu6(A, piv[w])
 
@@ -1055,10 +1119,21 @@ def ros2_solve(k, jq, LU, piv, gh, ub):
 
 
 @njit(cache=True, inline="always")
-def _flange_contact(jac):
-    """Whether any wheel's flange penetrates (or a wheelset left the table) in the last evaluation."""
+def _flanges_in_contact(jac):
+    """Bit k set where wheel k's flange penetrates in the last evaluation (its spring is then in J)."""
+    mask = 0
     for k in range(N_WHEELS):
         if jac[k, J_PEN] > 0.0:
+            mask |= 1 << k
+    return mask
+
+
+@njit(cache=True, inline="always")
+def _flange_onset(mask, jac):
+    """Whether a wheel penetrates its flange (or left the table, J_PEN = 1) in the last evaluation whose
+    flange was open where J was taken (bit clear in ``mask``)."""
+    for k in range(N_WHEELS):
+        if jac[k, J_PEN] > 0.0 and not (mask >> k) & 1:
             return True
     return False
 
@@ -1078,7 +1153,7 @@ def rk4_step(x, h, k1, ws, scratch, P, cx, cf, cn, dyn, line, irr, diag, cbuf, j
 
 @njit(cache=True, inline="always")
 def rosenbrock_step(x, h, h_explicit, ros_gamma, ros_a, ros_c, ros_m, k1, ws, scratch, jac_stage, u, LU, piv, ub, jv,
-                    jq, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want):
+                    jq, jqe, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want):
     """One linearly implicit Rosenbrock-W step of ``h`` [s] from ``x`` (in place), ``k1`` = f(x) given;
     contract and return value as :func:`rk4_step` (the third value: RK4 sub-steps taken).
 
@@ -1094,66 +1169,69 @@ def rosenbrock_step(x, h, h_explicit, ros_gamma, ros_a, ros_c, ros_m, k1, ws, sc
     and the car body are left to the explicit part, whose stability bounds the step only for a nearly
     rigid primary (railwear.dynamics.simulation.explicit_limit).
 
-    Flange contact is the one stiff force left out of J (a Hertzian spring of ~1e9 N/m on the track
-    mass, which an explicit stage at this step would make unstable): a step that starts in flange
-    contact is taken by RK4 sub-steps no longer than ``h_explicit`` [s] (RK4's stable step), and a
-    Rosenbrock step whose stage or end state touches a flange is rejected and taken so too. Flange
-    contact is thus integrated as by RK4; a wheel merely close to its flange (steady curving) is not.
+    A flange in contact at x_n is in J too: its spring between the wheelset and its track mass (a
+    Hertzian contact of 1e8-1e9 N/m on a track mass of 10^2 kg, which an explicit stage at this step
+    would make unstable) and its friction's lateral damping (``J_KF``, ``J_CF``, see
+    :func:`flange_lateral_jacobian`). A flange that closes within the step is not: a Rosenbrock step
+    whose stage or end state touches a flange that was open at x_n is rejected and taken by RK4
+    sub-steps no longer than ``h_explicit`` [s] (RK4's stable step), as is one whose stage leaves the
+    table. Only the onsets of flange contact thus go to RK4; steady flanging in a curve stays implicit.
+    ``jqe`` (N_BLOCKS, 6, 6) is scratch for the position Jacobian with the flanges' springs.
     """
     k2, k3, k4, tmp, x_prev, f_prev = ws
     n = x.shape[0]
     stages = ros_m.shape[0]
     gh = ros_gamma * h
-    explicit = _flange_contact(jac)
+    in_contact = _flanges_in_contact(jac)
+    explicit = False
     status = 0
     st = 0
-    if not explicit:
-        for i in range(n):
-            x_prev[i] = x[i]
-            f_prev[i] = k1[i]
-        ros2_matrices(P, jac, jv, jq, gh, LU, piv)
-        for stage in range(stages):
-            # stage right-hand side f(x_n + sum a u) (k1 holds f(x_n) for the first stage)
-            if stage == 0:
-                for i in range(n):
-                    k2[i] = k1[i]
-            else:
-                for i in range(n):
-                    acc = x_prev[i]
-                    for j in range(stage):
-                        acc += ros_a[stage, j] * u[j, i]
-                    tmp[i] = acc
-                st = rhs(tmp, k2, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac_stage, False)
-                if st != 0 or _flange_contact(jac_stage):
-                    explicit = True
-                    break
-            # W u = k2 + sum c u / h  with  W^-1 = gamma h (I - gamma h J)^-1
+    for i in range(n):
+        x_prev[i] = x[i]
+        f_prev[i] = k1[i]
+    ros2_matrices(P, jac, jv, jq, jqe, gh, LU, piv)
+    for stage in range(stages):
+        # stage right-hand side f(x_n + sum a u) (k1 holds f(x_n) for the first stage)
+        if stage == 0:
             for i in range(n):
-                acc = k2[i]
-                for j in range(stage):
-                    acc += ros_c[stage, j] * u[j, i] / h
-                tmp[i] = acc
-            ros2_solve(tmp, jq, LU, piv, gh, ub)
-            for i in range(n):
-                u[stage, i] = gh * tmp[i]
-        if not explicit:
-            total = 0.0
+                k2[i] = k1[i]
+        else:
             for i in range(n):
                 acc = x_prev[i]
-                for j in range(stages):
-                    acc += ros_m[j] * u[j, i]
-                x[i] = acc
-                total += acc
-            if not np.isfinite(total):
-                return STATUS_DIVERGED, st, 0
-            status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
-            if status != 0 or _flange_contact(jac):
+                for j in range(stage):
+                    acc += ros_a[stage, j] * u[j, i]
+                tmp[i] = acc
+            st = rhs(tmp, k2, P, cx, cf, cn, dyn, line, irr, scratch, cbuf, jac_stage, False)
+            if st != 0 or _flange_onset(in_contact, jac_stage):
                 explicit = True
-        if explicit:  # rejected: back to x_n and f(x_n)
-            st = 0
-            for i in range(n):
-                x[i] = x_prev[i]
-                k1[i] = f_prev[i]
+                break
+        # W u = k2 + sum c u / h  with  W^-1 = gamma h (I - gamma h J)^-1
+        for i in range(n):
+            acc = k2[i]
+            for j in range(stage):
+                acc += ros_c[stage, j] * u[j, i] / h
+            tmp[i] = acc
+        ros2_solve(tmp, jqe, LU, piv, gh, ub)
+        for i in range(n):
+            u[stage, i] = gh * tmp[i]
+    if not explicit:
+        total = 0.0
+        for i in range(n):
+            acc = x_prev[i]
+            for j in range(stages):
+                acc += ros_m[j] * u[j, i]
+            x[i] = acc
+            total += acc
+        if not np.isfinite(total):
+            return STATUS_DIVERGED, st, 0
+        status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
+        if status != 0 or _flange_onset(in_contact, jac):
+            explicit = True
+    if explicit:  # rejected: back to x_n and f(x_n)
+        st = 0
+        for i in range(n):
+            x[i] = x_prev[i]
+            k1[i] = f_prev[i]
     if not explicit:
         return status, st, 0
     n_sub = max(1, int(np.ceil(h / h_explicit - 1e-9)))
@@ -1202,13 +1280,14 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
     ub = np.zeros(6)
     jv = np.zeros((N_BLOCKS, 6, 6))
     jq = np.zeros((N_BLOCKS, 6, 6))
+    jqe = np.zeros((N_BLOCKS, 6, 6))
     if method == METHOD_ROSENBROCK:
         for w in range(N_WHEELSETS):
             wheelset_suspension_jacobian(P, cx, cf, cn, w, jv[w], jq[w])
         if n >= N_STATE_SPATIAL:  # constant blocks and a constant step: factored once
             for j in range(2):
                 frame_vertical_jacobian(P, j, jv[N_WHEELSETS + j], jq[N_WHEELSETS + j])
-            ros2_matrices(P, jac, jv, jq, ros_gamma * h, LU, piv, N_WHEELSETS, N_BLOCKS)
+            ros2_matrices(P, jac, jv, jq, jqe, ros_gamma * h, LU, piv, N_WHEELSETS, N_BLOCKS)
     active = wear[0][ACC_ACTIVE] != 0.0
     substeps = 0
     status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
@@ -1227,8 +1306,8 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
             status, st, sub = rk4_step(x, h, k1, ws, scratch, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
         else:
             status, st, sub = rosenbrock_step(x, h, h_explicit, ros_gamma, ros_a, ros_c, ros_m, k1, ws, scratch,
-                                              jac_stage, u, LU, piv, ub, jv, jq, P, cx, cf, cn, dyn, line, irr, diag,
-                                              cbuf, jac, want)
+                                              jac_stage, u, LU, piv, ub, jv, jq, jqe, P, cx, cf, cn, dyn, line, irr,
+                                              diag, cbuf, jac, want)
         substeps += sub
         if status == STATUS_DIVERGED:
             return STATUS_DIVERGED, n_rec, step, substeps

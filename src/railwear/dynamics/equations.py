@@ -318,6 +318,16 @@ def _level_np(levels: np.ndarray, approach: float, exponent: float) -> float:
     return float(np.exp(levels[i] + (levels[i + 1] - levels[i]) * (u - i)))
 
 
+def _level_slope_np(levels: np.ndarray, approach: float, exponent: float) -> float:
+    """d ln(quantity) / d ln(approach) [-] of :func:`_level_np` at ``approach`` [m] (twin of
+    ``_kernels.level_slope``)."""
+    u = np.log2(approach / CL.APPROACH_LEVEL0)
+    if u <= 0:
+        return exponent
+    i = min(int(u), CL.N_APPROACH_LEVELS - 2)
+    return float((levels[i + 1] - levels[i]) / np.log(2.0))
+
+
 def load_split_numpy(levels: np.ndarray, load: float, cos_t: float, gap_f: float, cos_f: float,
                      vertical_f: float) -> tuple:
     """Twin of ``_kernels.load_split`` by Brent's method: (N_t [N], N_f [N], tread approach [m], flange
@@ -500,6 +510,7 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
             penetration = -flange[CL.Q_NORMAL_GAP]
             gap_f = flange[CL.Q_NORMAL_GAP] / max(cos_f, K.MIN_FLANGE_COS)
             n_f, f_flange, sliding, b_f, a_f = 0.0, np.zeros(2), 0.0, 0.0, 0.0
+            flange_stiffness = flange_damping = 0.0  # of the flange's lateral force, for the Jacobian
             if kik_piotrowski:
                 lv = _bilinear(m.levels[w], P, y_rel, q[ip], side)
                 slip = np.array([
@@ -515,6 +526,13 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
                 if n_f > 0:
                     sliding = np.hypot(*slip)
                     f_flange = -P[L.MU_F] * n_f * slip / regularised
+                    flange_damping = _friction_damping_np(P, n_f, cos_f, slip[1], regularised)
+                    if n_t > 0:  # the two patches' vertical stiffnesses in series
+                        e_n = CL.LEVEL_EXPONENTS[CL.LV_N]
+                        s_t = _level_slope_np(lv[CL.TREAD, :, CL.LV_N], approach_t, e_n) * n_t / lowered
+                        s_f = _level_slope_np(lv[CL.FLANGE, :, CL.LV_N], approach_f, e_n) * n_f / (lowered - gap_f)
+                        flange_stiffness = (sin_f**2 / max(cos_f, K.MIN_FLANGE_COS)
+                                            * s_f * s_t * cos_t / (s_t * cos_t + s_f * vertical_per_n))
                     a_f = _level_np(lv[CL.FLANGE, :, CL.LV_A], approach_f, CL.LEVEL_EXPONENTS[CL.LV_A])
                     b_f = _level_np(lv[CL.FLANGE, :, CL.LV_B], approach_f, CL.LEVEL_EXPONENTS[CL.LV_B])
                     if penetration > P[L.CLIMB_LIMIT]:
@@ -528,6 +546,8 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
                     * cos_f])
                 sliding = np.hypot(*slip)
                 f_flange = -P[L.MU_F] * n_f * slip / np.sqrt(sliding**2 + P[L.V_REG] ** 2)
+                flange_stiffness = 1.5 * n_f / penetration * sin_f**2
+                flange_damping = _friction_damping_np(P, n_f, cos_f, slip[1], np.sqrt(sliding**2 + P[L.V_REG] ** 2))
                 c_f = (3 * n_f * (1 - P[L.NU] ** 2) / (2 * P[L.E_MOD] * pc[1, CL.P_AB])) ** (1 / 3)
                 b_f, a_f = pc[1, CL.P_N] * c_f, pc[1, CL.P_M] * c_f
                 if penetration > P[L.CLIMB_LIMIT]:
@@ -563,7 +583,7 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
             eps_jac = creep_secant_numpy(model, (a, b, n_t, gx, gy, phi, P[L.MU], P[L.G_MOD]) + kalker + (V,), (fx, fy),
                                          (f11, f22, f23))
             jac[k] = (eps_jac * f11 / V, eps_jac * f22 / V, eps_jac * f23 / V, lever, r_t, tread[CL.Q_X], cos_t,
-                      penetration)
+                      penetration, flange_stiffness, flange_damping)
             horizontal_t = fy * cos_t - n_t * sin_t
             lateral = sk * (horizontal_t + horizontal_f)
             force[iy] += lateral
@@ -588,6 +608,12 @@ def rhs_numpy(x: np.ndarray, m: ModelArrays, jacobian: bool = False):
         inertia = np.array([[P[L.M_C], P[L.I_CX], P[L.I_CY]]] + [[P[L.M_B], P[L.I_BX], P[L.I_BY]]] * 2)
         dx = np.concatenate([dx, zv.ravel(), (vertical / inertia).ravel()])
     return (dx, diag, status, jac) if jacobian else (dx, diag, status)
+
+
+def _friction_damping_np(P, n_f, cos_f, lateral_slip, regularised):
+    """Lateral damping [N s/m] of the flange's regularised sliding friction (twin of
+    ``_kernels._friction_damping``)."""
+    return P[L.MU_F] * n_f * cos_f**2 * (regularised**2 - lateral_slip**2) / regularised**3
 
 
 def _row_at_np(rows: np.ndarray, s0: float, ds: float, row: int, s: float) -> tuple[float, float]:
@@ -680,8 +706,9 @@ def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
     """The 60 x 60 Jacobian the Rosenbrock integrator uses (twin of ``_kernels.ros2_matrices``): q' = v,
     and on each wheelset block (y, psi, beta, x, right and left track mass) the creep damping -M^-1 D,
     D = sum eps/V (f11 a a^T + f22 b b^T + f23 s cos^2 b e_psi^T - f23 s e_psi b^T), the wheelset's own
-    primary springs and dampers (tangents at zero deflection, the bogie frame held) and the track masses'
-    stiffness and damping to ground."""
+    primary springs and dampers (tangents at zero deflection, the bogie frame held), the track masses'
+    stiffness and damping to ground, and a flange in contact's lateral stiffness and friction damping
+    between the wheelset and its track mass (``J_KF``, ``J_CF``)."""
     P = m.P
     n = VL.N_DOF
     J = np.zeros((2 * n, 2 * n))
@@ -692,17 +719,21 @@ def rosenbrock_jacobian_numpy(m: ModelArrays, jac: np.ndarray) -> np.ndarray:
         D, stiffness, damping = np.zeros((6, 6)), np.zeros((6, 6)), np.zeros((6, 6))
         for side in range(2):
             k, sk = 2 * w + side, (1.0 if side == 0 else -1.0)
-            f11, f22, f23, d, r, xc, c, _ = jac[k]
+            f11, f22, f23, d, r, xc, c, _, k_flange, c_flange = jac[k]
             a = np.array([0.0, -d, -r, 1.0, 0.0, 0.0])
             b = sk * np.array([1.0, xc, 0.0, 0.0, -(side == 0), -(side == 1)])
             D += f11 * np.outer(a, a) + f22 * np.outer(b, b) + f23 * sk * c**2 * np.outer(b, e_psi) \
                 - f23 * sk * np.outer(e_psi, b)
+            g_flange = np.array([1.0, 0.0, 0.0, 0.0, -(side == 0), -(side == 1)])  # wheelset against its rail
+            D += c_flange * np.outer(g_flange, g_flange)
+            stiffness += k_flange * np.outer(g_flange, g_flange)
             Y = P[L.D_P] if side == 0 else -P[L.D_P]
             g_lon = np.array([0.0, -Y, 0.0, 1.0, 0.0, 0.0])  # x - Y psi: the axlebox's longitudinal deflection
             stiffness += tangent_at_zero(m, L.CURVE_PY0 + k) * np.outer(g_lat, g_lat) \
                 + tangent_at_zero(m, L.CURVE_PX0 + k) * np.outer(g_lon, g_lon)
             damping += P[L.C_PY0 + k] * np.outer(g_lat, g_lat) + P[L.C_PX0 + k] * np.outer(g_lon, g_lon)
-        stiffness[4, 4] = stiffness[5, 5] = P[L.K_T]
+        stiffness[4, 4] += P[L.K_T]
+        stiffness[5, 5] += P[L.K_T]
         damping[4, 4] = damping[5, 5] = P[L.C_T]
         idx = block_coordinates(w)
         J[np.ix_(n + idx, n + idx)] = -(D + damping) / inertia[:, None]
@@ -734,8 +765,8 @@ def frame_vertical_jacobian_numpy(m: ModelArrays) -> np.ndarray:
 
 
 def rosenbrock_step_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays) -> np.ndarray:
-    """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of ``_kernels.rosenbrock_step`` away from
-    flange contact): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with W = I / (gamma h) - J, dense; the
+    """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of ``_kernels.rosenbrock_step`` where no flange
+    closes within the step, which the kernel takes by RK4): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with W = I / (gamma h) - J, dense; the
     distance s, outside the Jacobian, goes with J = 0. A spatial state adds the frames' vertical blocks
     (:func:`frame_vertical_jacobian_numpy`)."""
     f0, _, _, jac = rhs_numpy(x, m, jacobian=True)

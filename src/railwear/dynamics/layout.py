@@ -222,6 +222,8 @@ J_R = _j("rolling radius r [m]")
 J_X = _j("longitudinal contact position x_c [m]")
 J_COS = _j("cos(contact angle) [-]")
 J_PEN = _j("flange penetration [m] (negative: the gap still open)")
+J_KF = _j("flange contact's lateral stiffness between the wheelset and its track mass [N/m]")
+J_CF = _j("flange friction's lateral damping between the wheelset and its track mass [N s/m]")
 JACOBIAN_INPUTS = tuple(name for name, in _j.entries)
 N_JAC = len(JACOBIAN_INPUTS)
 

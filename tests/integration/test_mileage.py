@@ -54,8 +54,9 @@ def default_line_stage():
 
 def test_default_line_leading_outer_wheels_of_sharp_curves_wear_most_on_the_flange(default_line_stage):
     """With 4 kN/mm guidance the S1002 wheels rarely touch with the flange face itself in these curves; the
-    leading outer wheel wears the flange and its root (y < -20 mm). Measured: in every curve up to 900 m
-    the leading outer wheel wears most there, the rear bogie's leading outer wheel second, the trailing
+    bogies' leading outer wheels wear the flange and its root (y < -20 mm). Measured: in every curve up to
+    900 m the outer wheels of the two leading wheelsets wear most there (within 1 % of each other in some
+    curves with the spatial model, whose car body's roll loads both bogies alike), the trailing
     wheelsets not at all."""
     prediction, result = default_line_stage
     flange_bins = result.bins.centres < -0.020
@@ -67,7 +68,8 @@ def test_default_line_leading_outer_wheels_of_sharp_curves_wear_most_on_the_flan
         flange = wear[i][:, flange_bins].sum(axis=1)
         # outer rail: left in a right-hand curve, right in a left-hand one
         outer = 1 if spans[i].section.radius > 0 else 0
-        assert int(np.argmax(flange)) == outer, (spans[i].section.label, flange)  # leading wheelset, outer wheel
+        leading = sorted(np.argsort(flange)[-2:].tolist())
+        assert leading == [outer, outer + 4], (spans[i].section.label, flange)  # each bogie's leading outer wheel
         assert flange[2:4].sum() + flange[6:8].sum() < 0.05 * flange.sum()  # trailing wheelsets: hardly any
 
 

@@ -47,9 +47,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
     "vehicle": {
         "name": Field(str, "-", "manchester_benchmark_vehicle1", "built-in vehicle parameter set"),
-        "model": Field(str, "-", "lateral", "equations of motion: lateral, the seed's 30 coordinates with "
-                       "quasi-static wheel loads; spatial, with the vertical, roll and pitch motions of the car "
-                       "body and both bogie frames and dynamic wheel loads",
+        "model": Field(str, "-", "spatial", "equations of motion: spatial, with the vertical, roll and pitch "
+                       "motions of the car body and both bogie frames and dynamic wheel loads; lateral, the seed's "
+                       "30 coordinates with quasi-static wheel loads",
                        reference="railwear.dynamics.equations; vertical data of Iwnicki 1998"),
         "source": Field(str, "-", None, "where the vehicle's parameters come from"),
         "primary_longitudinal_stiffness_kN_per_mm": Field(float, "kN/mm", 4.0,

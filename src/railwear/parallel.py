@@ -45,6 +45,9 @@ class SerialExecutor:
 
     workers = 1
     name = "serial"
+    #: Whether ``map`` of a single item runs it in the calling process (so the item may start processes
+    #: of its own, up to ``workers``): true here and for `LocalExecutor`, not for a Dask cluster.
+    runs_lone_item_here = True
 
     def map(self, function, items, on_result=None) -> list:
         results = []
@@ -121,6 +124,8 @@ class DaskExecutor(SerialExecutor):
     retries : int
         Times Dask reruns an item whose worker died (Dask's own ``retries``).
     """
+
+    runs_lone_item_here = False
 
     def __init__(self, address: str | None = None, local_workers: int | None = None,
                  retries: int = DEFAULT_RETRIES):

@@ -104,6 +104,9 @@ def test_local_processes_and_a_dask_cluster_give_the_same_study_bit_for_bit(smal
     reference = _fingerprint(serial_result[0])
     local = _run(small_case, LocalExecutor(2), tmp_path / "local")
     assert _fingerprint(local) == reference
+    # the start, alone in its batch, ran in this process with both workers for its chunks and tables
+    assert next(e for e in local.evaluations if e["purpose"] == "start")["workers"] == 2
+    assert all(e["workers"] == 1 for e in serial_result[0].evaluations)
     dask = _run(small_case, DaskExecutor(local_workers=2), tmp_path / "dask")
     assert _fingerprint(dask) == reference
     assert dask.computed == len({e["key"] for e in dask.evaluations})  # nothing from another cache

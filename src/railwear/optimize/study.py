@@ -123,10 +123,14 @@ def evaluate_design(task: dict) -> dict:
     """Stability and mileage of one design (runs in a worker; returns a JSON-able record).
 
     ``task``: ``{"case": the Case with the design's values set, "values": {path: value}, "key": its
-    evaluation_key}`` (`evaluation_task`)."""
+    evaluation_key}`` (`evaluation_task`), and optionally ``"workers"``: the processes its mileage
+    prediction may use (default 1; a lone evaluation that runs in the calling process gets all of the
+    executor's, and the same chunks give the same result on any number of them)."""
     start = time.perf_counter()
     case = task["case"]
-    record = {"key": task["key"], "values": task["values"], "host": os.uname().nodename, "pid": os.getpid()}
+    workers = task.get("workers", 1)
+    record = {"key": task["key"], "values": task["values"], "host": os.uname().nodename, "pid": os.getpid(),
+              "workers": workers}
     analysis = case.stability(kick_check=False)
     stability = analysis.run()
     critical, v_max = stability.critical_speed, analysis.reference_speed
@@ -137,7 +141,7 @@ def evaluate_design(task: dict) -> dict:
                    "least_damping_ratio": round(float(stability.least_damping_ratio), 5),
                    "stable": critical is None or critical >= required})
     try:
-        result = case.mileage_prediction(fidelity="optimize", workers=1).run()
+        result = case.mileage_prediction(fidelity="optimize", workers=workers).run()
     except RailwearError as exc:
         record.update({"mileage_km": None, "feasible": False, "reason": f"mileage failed: {exc}",
                        "wall_time_s": round(time.perf_counter() - start, 2)})
@@ -351,6 +355,10 @@ class StiffnessOptimization:
                 if key not in known and key not in tasks:
                     tasks[key] = task
             ready = len(xs) - len(tasks)
+            if len(tasks) == 1 and getattr(executor, "runs_lone_item_here", False):
+                # a lone evaluation (the start, a widened difference) runs in this process while the
+                # executor's workers idle: its mileage prediction takes them for its chunks and tables
+                next(iter(tasks.values()))["workers"] = executor.workers
 
             def finished(index, record):
                 nonlocal ready

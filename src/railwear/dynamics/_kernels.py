@@ -108,11 +108,10 @@ def _line_at(line, s0, ds, s):
 
 
 @njit(cache=True, inline="always")
-def _irregularity_at(irr, side, s0, ds, s):
-    """Row ``side`` of a uniform grid (a rail irregularity [m], or a row of the sampled line) and its
-    slope d/ds at ``s``, linear between grid points."""
+def _grid_place(n, s0, ds, s):
+    """Interval i and fraction f in [0, 1] of ``s`` [m] on a uniform grid of ``n`` points from ``s0`` every
+    ``ds`` [m] (the end intervals extend)."""
     t = (s - s0) / ds
-    n = irr.shape[1]
     i = int(t) if t > 0.0 else 0
     if i > n - 2:
         i = n - 2
@@ -121,8 +120,22 @@ def _irregularity_at(irr, side, s0, ds, s):
         f = 0.0
     elif f > 1.0:
         f = 1.0
-    slope = (irr[side, i + 1] - irr[side, i]) / ds
-    return irr[side, i] + slope * ds * f, slope
+    return i, f
+
+
+@njit(cache=True, inline="always")
+def _row_at(grid, row, i, f, ds):
+    """Row ``row`` of a uniform grid and its slope d/ds at the place (i, f) of `_grid_place`."""
+    slope = (grid[row, i + 1] - grid[row, i]) / ds
+    return grid[row, i] + slope * ds * f, slope
+
+
+@njit(cache=True, inline="always")
+def _irregularity_at(irr, side, s0, ds, s):
+    """Row ``side`` of a uniform grid (a rail irregularity [m], or a row of the sampled line) and its
+    slope d/ds at ``s``, linear between grid points."""
+    i, f = _grid_place(irr.shape[1], s0, ds, s)
+    return _row_at(irr, side, i, f, ds)
 
 
 @njit(cache=True, inline="always")
@@ -420,17 +433,18 @@ def _secondary_vertical(zq, zv, Qz, P, line, s_c, V):
 
 
 @njit(cache=True, inline="always")
-def _axlebox_vertical(zq, zv, Qz, P, line, irr, s_w, V, j, Xw):
+def _axlebox_vertical(zq, zv, Qz, P, line, irr, s_w, V, j, Xw, i_irr, f_irr):
     """The spatial model's primary vertical springs and dampers of one wheelset (bogie ``j``, ``Xw`` [m]
     ahead of its centre, at ``s_w`` [m]): its axleboxes follow the rails' heights (the wheelset has no
     vertical coordinate of its own) and the design cant there against the cant at the bogie's centre
-    (twist). Adds the forces to the frame's generalised forces in ``Qz``; returns the total force on the
-    right and the left axlebox [N], static preload included, positive downwards."""
+    (twist). ``i_irr``, ``f_irr``: the place of ``s_w`` on the irregularity grid (`_grid_place`). Adds the
+    forces to the frame's generalised forces in ``Qz``; returns the total force on the right and the left
+    axlebox [N], static preload included, positive downwards."""
     rb = VERTICAL_STRIDE * (1 + j)
     z_bp = P[H_BF] - P[H_P]
     preload = 0.25 * (P[M_B] + 0.5 * P[M_C]) * P[GRAVITY]
-    z_r, slope_r = _irregularity_at(irr, IRR_Z_RIGHT, P[IRR_S0], P[IRR_DS], s_w)
-    z_l, slope_l = _irregularity_at(irr, IRR_Z_RIGHT + 1, P[IRR_S0], P[IRR_DS], s_w)
+    z_r, slope_r = _row_at(irr, IRR_Z_RIGHT, i_irr, f_irr, P[IRR_DS])
+    z_l, slope_l = _row_at(irr, IRR_Z_RIGHT + 1, i_irr, f_irr, P[IRR_DS])
     cant_w, cant_slope_w = _irregularity_at(line, L_CANT, P[LINE_S0], P[LINE_DS], s_w)
     cant_b, cant_slope_b = _irregularity_at(line, L_CANT, P[LINE_S0], P[LINE_DS], s_w - Xw)
     f_r = 0.0
@@ -577,17 +591,19 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
         transfer = 0.25 * P[TOTAL_MASS] * a_nc * P[H_COG] / (2.0 * P[B0])
         load_mean = 0.0
         load_half_difference = 0.0
+        # every rail row at the wheelset from one place on the irregularity grid
+        i_irr, f_irr = _grid_place(irr.shape[1], P[IRR_S0], P[IRR_DS], s_w)
         if spatial:
             # the wheelset follows the rails: its vertical balance, and its roll balance about the rails
             # with the axleboxes' vertical forces at +-D_P, the guidance's lateral force at the primary's
             # height, the wheelset's pseudo-force at its axle and its roll inertia (I_xx = I_zz of an
             # axisymmetric wheelset)
-            f_r, f_l = _axlebox_vertical(zq, zv, Qz, P, line, irr, s_w, V, j, Xw)
+            f_r, f_l = _axlebox_vertical(zq, zv, Qz, P, line, irr, s_w, V, j, Xw, i_irr, f_irr)
             shear = 0.5 * (f_r + f_l) * dy  # the guidance's end moments (as the secondary's), half each
             Qz[rb + 1] -= shear
             # the wheelset's vertical and roll accelerations, V^2 times the rails' vertical curvature
-            zz_r, _ = _irregularity_at(irr, IRR_ZZ_RIGHT, P[IRR_S0], P[IRR_DS], s_w)
-            zz_l, _ = _irregularity_at(irr, IRR_ZZ_RIGHT + 1, P[IRR_S0], P[IRR_DS], s_w)
+            zz_r, _ = _row_at(irr, IRR_ZZ_RIGHT, i_irr, f_irr, P[IRR_DS])
+            zz_l, _ = _row_at(irr, IRR_ZZ_RIGHT + 1, i_irr, f_irr, P[IRR_DS])
             accel = 0.5 * V * V * (zz_r + zz_l)
             roll_accel = 0.5 * V * V * (zz_r - zz_l) / P[B0]
             load_mean = 0.5 * (P[M_W] * (g - accel) + f_r + f_l)
@@ -598,7 +614,7 @@ def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
             sk = 1.0 if side == 0 else -1.0
             k = 2 * w + side
             it = TRACK0 + TRACK_STRIDE * w + side
-            y_irr, irr_slope = _irregularity_at(irr, side, P[IRR_S0], P[IRR_DS], s_w)
+            y_irr, irr_slope = _row_at(irr, side, i_irr, f_irr, P[IRR_DS])
             y_irr_rate = V * irr_slope
             y_rail = q[it] + y_irr
             y_rail_rate = v[it] + y_irr_rate

@@ -49,9 +49,11 @@ class Vehicle:
     right, ...); a single element is applied to all eight. Secondary lateral elements act per bogie (both
     sides together), secondary longitudinal per side at +-``secondary_semi_spacing``.
 
-    ``model`` chooses the equations of motion: ``"lateral"``, the seed's 30 coordinates with quasi-static
-    wheel loads, or ``"spatial"``, which adds the vertical, roll and pitch motions of the car body and
-    both bogie frames (railwear.dynamics.equations). The spatial model needs the vertical parameters:
+    ``model`` chooses the equations of motion: ``"lateral"`` (the default here, since a vehicle built from
+    the seed's data alone has no vertical suspension; a case file's default is ``"spatial"``), the seed's
+    30 coordinates with quasi-static wheel loads, or ``"spatial"``, which adds the vertical, roll and
+    pitch motions of the car body and both bogie frames (railwear.dynamics.equations). The spatial model
+    needs the vertical parameters:
     the roll and pitch inertias [kg m^2], the primary vertical stiffness [N/m] and damping [N s/m] per
     axlebox (at +-``primary_semi_spacing``), the secondary vertical stiffness and damping per bogie side
     (at +-``secondary_semi_spacing``), the anti-roll bar's stiffness per bogie [N m/rad] (0 without one),

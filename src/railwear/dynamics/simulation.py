@@ -393,7 +393,7 @@ class SimulationResult(Result):
     success: bool = True
     notes: list = field(default_factory=list)
     method: str = DEFAULT_METHOD
-    explicit_substeps: int = 0            # RK4 sub-steps taken in flange contact (Rosenbrock methods)
+    explicit_substeps: int = 0            # RK4 sub-steps where a flange closed (Rosenbrock methods)
     safety: dict | None = None            # running-safety quantities (railwear.dynamics.safety.running_safety)
 
     @property

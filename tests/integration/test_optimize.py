@@ -104,12 +104,41 @@ def test_local_processes_and_a_dask_cluster_give_the_same_study_bit_for_bit(smal
     reference = _fingerprint(serial_result[0])
     local = _run(small_case, LocalExecutor(2), tmp_path / "local")
     assert _fingerprint(local) == reference
-    # the start, alone in its batch, ran in this process with both workers for its chunks and tables
-    assert next(e for e in local.evaluations if e["purpose"] == "start")["workers"] == 2
     assert all(e["workers"] == 1 for e in serial_result[0].evaluations)
     dask = _run(small_case, DaskExecutor(local_workers=2), tmp_path / "dask")
     assert _fingerprint(dask) == reference
     assert dask.computed == len({e["key"] for e in dask.evaluations})  # nothing from another cache
+
+
+def test_a_lone_evaluation_runs_here_on_every_worker(small_case, tmp_path):
+    """The start alone in its batch (no map) runs in this process with both workers for its chunks and
+    tables, so that the pool does not idle while it runs."""
+    case = Case.load(small_case).with_values({"optimize.max_evaluations": 1})
+    with LocalExecutor(2) as executor:
+        result = StiffnessOptimization(case, executor=executor, folder=tmp_path, map_points=0).run()
+    assert [e["purpose"] for e in result.evaluations] == ["start"]
+    assert result.evaluations[0]["workers"] == 2
+
+
+def test_the_map_comes_first_and_the_path_starts_at_its_best_design(serial_result):
+    """[optimize] start_from_map (default): the start and the map are one batch, and the method of
+    gradients starts from the best feasible of them, so its optimum is at least the map's best."""
+    result, _ = serial_result
+    purposes = [e["purpose"] for e in result.evaluations]
+    assert purposes[:6] == ["start"] + ["map"] * 4 + ["path start (best of the map)"]
+    first = [e for e in result.evaluations[:5] if e["feasible"]]
+    best = max(first, key=lambda e: e["mileage_km"])
+    assert result.evaluations[5]["values"] == best["values"]
+    assert result.path[0] == list(best["values"].values())
+    assert result.optimum["mileage_km"] >= best["mileage_km"]
+    assert result.summary()["path_start"] == "the map's best design"
+
+
+def test_without_start_from_map_the_path_starts_at_the_start_and_the_map_follows(small_case, tmp_path):
+    case = Case.load(small_case).with_values({"optimize.start_from_map": False, "optimize.max_evaluations": 1})
+    result = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path).run()
+    assert [e["purpose"] for e in result.evaluations] == ["start"] + ["map"] * 4
+    assert result.path[0] == [4.0, 4.0] and result.summary()["path_start"] == "the start design"
 
 
 def test_a_stopped_study_resumes_without_repeating_finished_evaluations(small_case, tmp_path):
@@ -117,7 +146,7 @@ def test_a_stopped_study_resumes_without_repeating_finished_evaluations(small_ca
     first = StiffnessOptimization(case.with_values({"optimize.max_evaluations": 3}), executor=SerialExecutor(),
                                   folder=tmp_path, map_points=0).run()
     assert first.computed == 3 and "3 evaluations reached" in first.reason
-    again = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path).run()
+    again = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path, map_points=0).run()
     distinct = len({e["key"] for e in again.evaluations})
     assert again.computed == distinct - 3  # the start and both differences came from the checkpoint
 

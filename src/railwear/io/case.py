@@ -229,6 +229,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
                              reference="EN 14363:2016: Nadal's (Y/Q)2m <= 0.8, Prud'homme's (Sum Y)2m <= 10 + "
                                        "2 Q0 / 3 kN"),
         "map_points": Field(int, "-", 4, "grid points per design variable of the mileage map (0: no map)", 0, 25),
+        "start_from_map": Field(bool, "-", True, "evaluate the map (with the start design) first and start the "
+                                "method of gradients from its best feasible design; false: from the start design, "
+                                "the map after it", reference="Kelley, Implicit Filtering, SIAM 2011: a noisy "
+                                "objective sampled coarsely before fine differences"),
         "wear_step_mm": Field(float, "mm", 1.0, "wear step of the evaluations (the mileage command: [wear])",
                               0.01, 5.0),
         "section_length_max_m": Field(float, "m", 200.0, "evaluations simulate at most this length of each "

@@ -22,6 +22,15 @@ the contents of the files they name, fidelity, railwear version): a study starte
 repeating finished evaluations, and a design already computed (the start is also a point of the map) is
 not computed again.
 
+Order of the study (``[optimize] start_from_map``, default true): the map of ``map_points`` per variable
+and the start design are evaluated first, as one batch, and the method of gradients starts from the best
+feasible design among them. The mileage over the guidance stiffnesses spans two orders of magnitude, with
+its scatter of several per cent (docs/optimize.md); a coarse sampling of a noisy objective before fine
+differences is what implicit filtering does (Kelley, Implicit Filtering, SIAM 2011, ch. 1-2), and it
+spares the method the many short steps it takes down a long slope from the start. The gain is still that
+of the optimum over the start design. With ``start_from_map = false`` the method starts at the start
+design and the map follows it (the seed's order, section 4).
+
 The study asks its case for all of this (``case.design_variables()``, ``case.with_values``, the studies
 and keys above) and imports nothing of railwear.io.case, so that the case builds the study
 (``case.optimization()``) without an import circle.
@@ -222,6 +231,7 @@ class OptimizationResult(Result):
     executor: str
     computed: int = 0            # evaluations computed in this run (the rest came from the cache)
     gradients: list = field(default_factory=list)
+    path_from_map: bool = False  # the path started at the map's best design ([optimize] start_from_map)
     files: list = field(default_factory=list)   # what `save` wrote into the study's folder
 
     @property
@@ -253,6 +263,7 @@ class OptimizationResult(Result):
             "iterations": self.iterations,
             "stopped_because": self.reason,
             "infeasible_evaluations": sum(not e["feasible"] for e in self.evaluations),
+            "path_start": "the map's best design" if self.path_from_map else "the start design",
             "path": [{v.short_name: _rounded(p[i]) for i, v in enumerate(self.variables)} for p in self.path],
             "variables": [{"path": v.path, "unit": v.unit, "lower": v.lower, "upper": v.upper, "start": v.start}
                           for v in self.variables],
@@ -380,20 +391,39 @@ class StiffnessOptimization:
                 out.append((value, record["feasible"], {"record": record, "reason": record.get("reason", "")}))
             return out
 
+        grid, grid_records = [], []
+        if map_points:
+            shown = variables[:2]
+            grid = [np.linspace(v.lower, v.upper, map_points).tolist() for v in shown]
+            mesh = np.array(np.meshgrid(*grid, indexing="ij")).reshape(len(shown), -1).T
+            rest = [v.start for v in variables[2:]]  # further variables held at their start
+            map_designs = [np.array(list(p) + rest) for p in mesh]
+        from_map = bool(o["start_from_map"]) and bool(map_points)
+        path_start = np.array([v.start for v in variables], dtype=float)
         try:
-            ascent = maximize(evaluate_batch, [v.path for v in variables], [v.lower for v in variables],
-                              [v.upper for v in variables], [v.start for v in variables],
+            if from_map:
+                # the map first, with the start design in the same batch (one batch fills every worker);
+                # the method of gradients then refines the best feasible design among them
+                out = evaluate_batch([path_start] + map_designs, ["start"] + ["map"] * len(map_designs), 0)
+                value, feasible, info = out[0]
+                if not feasible or value is None:
+                    raise ConfigError(f"the start design {dict(zip((v.path for v in variables), path_start))} is "
+                                      f"infeasible ({info.get('reason', 'no value')}); choose a feasible start")
+                grid_records = [info["record"] for _, _, info in out[1:]]
+                candidates = [(value, 0)] + [(v, k + 1) for k, (v, ok, _) in enumerate(out[1:]) if ok and v is not None]
+                best = max(candidates, key=lambda c: (c[0], -c[1]))[1]  # ties: the start, then grid order
+                path_start = ([path_start] + map_designs)[best]
+            def gradient_batch(xs, purposes, iteration):
+                if from_map:  # the method's own start is the map's best design, already computed
+                    purposes = ["path start (best of the map)" if p == "start" else p for p in purposes]
+                return evaluate_batch(xs, purposes, iteration)
+            ascent = maximize(gradient_batch, [v.path for v in variables], [v.lower for v in variables],
+                              [v.upper for v in variables], path_start,
                               fd_step=o["fd_step"], fd_step_max=o["fd_step_max"], initial_step=o["initial_step"],
                               min_step=o["min_step"], max_step=o["max_step"], noise=math.log1p(o["noise_level"]),
                               max_iterations=o["max_iterations"], max_evaluations=o["max_evaluations"])
-            grid, grid_records = [], []
-            if map_points:
-                shown = variables[:2]
-                grid = [np.linspace(v.lower, v.upper, map_points).tolist() for v in shown]
-                mesh = np.array(np.meshgrid(*grid, indexing="ij")).reshape(len(shown), -1).T
-                rest = [v.start for v in variables[2:]]  # further variables held at their start
-                points = [np.array(list(p) + rest) for p in mesh]
-                out = evaluate_batch(points, ["map"] * len(points), -1)
+            if map_points and not from_map:
+                out = evaluate_batch(map_designs, ["map"] * len(map_designs), -1)
                 grid_records = [info["record"] for _, _, info in out]
         finally:
             if own_executor:
@@ -405,7 +435,8 @@ class StiffnessOptimization:
         result = OptimizationResult(variables, evaluations, [p.tolist() for p in ascent.path], start_record, best,
                                     ascent.reason, ascent.iterations, grid, grid_records,
                                     time.perf_counter() - start_time, getattr(executor, "name", type(executor).__name__),
-                                    computed=counter["computed"], gradients=[g.tolist() for g in ascent.gradients])
+                                    computed=counter["computed"], gradients=[g.tolist() for g in ascent.gradients],
+                                    path_from_map=from_map)
         if self.folder:
             result.files = result.save(self.folder)
         return result

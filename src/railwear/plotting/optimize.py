@@ -46,8 +46,14 @@ def plot_optimization_map(result) -> Figure:
     ax.plot(path[:, 0], path[:, 1], "-", color="orange", lw=1.8, label="accepted steps")
     for a, b in zip(path[:-1], path[1:]):
         ax.annotate("", xy=b[:2], xytext=a[:2], arrowprops={"arrowstyle": "->", "color": "orange", "lw": 1.8})
-    ax.plot(*path[0, :2], "o", color="orange", mec="k", ms=8, label=f"start {result.start['mileage_km']:.0f} km")
-    ax.plot(*path[-1, :2], "*", color="red", mec="k", ms=14,
+    start = [result.start["values"][v.path] for v in (vx, vy)]
+    # markers on a bound (the optimum often is) drawn whole over the axes' edge
+    ax.plot(*start, "o", color="orange", mec="k", ms=8, clip_on=False, zorder=5,
+            label=f"start {result.start['mileage_km']:.0f} km")
+    if not np.allclose(path[0, :2], start):  # the path starts at the map's best design ([optimize] start_from_map)
+        ax.plot(*path[0, :2], "D", color="orange", mec="k", ms=7, clip_on=False, zorder=5,
+                label="path start: best of the map")
+    ax.plot(*path[-1, :2], "*", color="red", mec="k", ms=14, clip_on=False, zorder=6,
             label=f"optimum {result.optimum['mileage_km']:.0f} km (gain {result.gain:.2f})")
     ax.set_xlabel(_label(vx))
     ax.set_ylabel(_label(vy))

@@ -126,6 +126,7 @@ def test_the_map_comes_first_and_the_path_starts_at_its_best_design(serial_resul
     result, _ = serial_result
     purposes = [e["purpose"] for e in result.evaluations]
     assert purposes[:6] == ["start"] + ["map"] * 4 + ["path start (best of the map)"]
+    assert [e["iteration"] for e in result.evaluations[:5]] == [0] + [-1] * 4  # as in the seed's order
     first = [e for e in result.evaluations[:5] if e["feasible"]]
     best = max(first, key=lambda e: e["mileage_km"])
     assert result.evaluations[5]["values"] == best["values"]

@@ -766,9 +766,9 @@ def frame_vertical_jacobian_numpy(m: ModelArrays) -> np.ndarray:
 
 def rosenbrock_step_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays) -> np.ndarray:
     """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of ``_kernels.rosenbrock_step`` where no flange
-    closes within the step, which the kernel takes by RK4): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with W = I / (gamma h) - J, dense; the
-    distance s, outside the Jacobian, goes with J = 0. A spatial state adds the frames' vertical blocks
-    (:func:`frame_vertical_jacobian_numpy`)."""
+    closes within the step, which the kernel takes by RK4): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h
+    with W = I / (gamma h) - J, dense; the distance s, outside the Jacobian, goes with J = 0. A spatial
+    state adds the frames' vertical blocks (:func:`frame_vertical_jacobian_numpy`)."""
     f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
     J = np.zeros((x.size, x.size))
     J[:VL.S_INDEX, :VL.S_INDEX] = rosenbrock_jacobian_numpy(m, jac)

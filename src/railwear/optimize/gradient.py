@@ -96,6 +96,12 @@ def check_bounds(names, lower, upper, start) -> tuple[np.ndarray, np.ndarray, np
     return lower, upper, start
 
 
+def infeasible_start(names, start, reason: str) -> ConfigError:
+    """The error of a study whose start design is infeasible, naming the design and why."""
+    return ConfigError(f"the start design {dict(zip(names, np.asarray(start, dtype=float).tolist()))} is infeasible "
+                       f"({reason or 'no value'}); choose a feasible start")
+
+
 def maximize(evaluate, names, lower, upper, start, *, fd_step: float = 0.05, fd_step_max: float | None = None,
              initial_step: float = 0.25,
              min_step: float = 0.05, max_step: float = 0.5, noise: float = 0.0, gradient_tolerance: float = 1e-6,
@@ -151,8 +157,7 @@ def maximize(evaluate, names, lower, upper, start, *, fd_step: float = 0.05, fd_
     u = (start - lower) / span
     first = run([u], ["start"], 0)[0]
     if not first.feasible or first.value is None:
-        raise ConfigError(f"the start design {dict(zip(names, start.tolist()))} is infeasible "
-                          f"({first.info.get('reason', 'no value')}); choose a feasible start")
+        raise infeasible_start(names, start, first.info.get("reason", ""))
     f = first.value
     path, gradients = [start.copy()], []
     step = float(initial_step)

@@ -49,7 +49,7 @@ import numpy as np
 
 from railwear.errors import ConfigError, RailwearError
 from railwear.io.results import Column, Result, Table
-from railwear.optimize.gradient import maximize
+from railwear.optimize.gradient import infeasible_start, maximize
 
 #: Short names of the seed's two design variables in summaries.
 SHORT_NAMES = {"vehicle.primary_longitudinal_stiffness_kN_per_mm": "s_x_kN_per_mm",
@@ -354,7 +354,7 @@ class StiffnessOptimization:
         expected = o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)
         counter = {"computed": 0}
 
-        def evaluate_batch(xs, purposes, iteration):
+        def evaluate_batch(xs, purposes, iteration):  # iteration: one for the batch, or one per design
             keys, tasks = [], {}  # tasks by key: a design twice in one batch (trials clipped to one bound point) runs once
             for x in xs:
                 values = {v.path: _rounded(x[j]) for j, v in enumerate(variables)}
@@ -384,9 +384,10 @@ class StiffnessOptimization:
             if tasks:
                 executor.map(evaluate_design, list(tasks.values()), on_result=finished)
             out = []
-            for key, purpose in zip(keys, purposes):
+            iterations = iteration if isinstance(iteration, list) else [iteration] * len(xs)
+            for key, purpose, it in zip(keys, purposes, iterations):
                 record = dict(known[key], cached=key not in tasks)
-                evaluations.append(dict(record, purpose=purpose, iteration=iteration))
+                evaluations.append(dict(record, purpose=purpose, iteration=it))
                 value = math.log(record["mileage_km"]) if record.get("mileage_km") else None
                 out.append((value, record["feasible"], {"record": record, "reason": record.get("reason", "")}))
             return out
@@ -404,11 +405,11 @@ class StiffnessOptimization:
             if from_map:
                 # the map first, with the start design in the same batch (one batch fills every worker);
                 # the method of gradients then refines the best feasible design among them
-                out = evaluate_batch([path_start] + map_designs, ["start"] + ["map"] * len(map_designs), 0)
+                out = evaluate_batch([path_start] + map_designs, ["start"] + ["map"] * len(map_designs),
+                                     [0] + [-1] * len(map_designs))
                 value, feasible, info = out[0]
                 if not feasible or value is None:
-                    raise ConfigError(f"the start design {dict(zip((v.path for v in variables), path_start))} is "
-                                      f"infeasible ({info.get('reason', 'no value')}); choose a feasible start")
+                    raise infeasible_start([v.path for v in variables], path_start, info.get("reason", ""))
                 grid_records = [info["record"] for _, _, info in out[1:]]
                 candidates = [(value, 0)] + [(v, k + 1) for k, (v, ok, _) in enumerate(out[1:]) if ok and v is not None]
                 best = max(candidates, key=lambda c: (c[0], -c[1]))[1]  # ties: the start, then grid order

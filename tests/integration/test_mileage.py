@@ -232,7 +232,7 @@ def test_a_stage_whose_wear_rate_jumps_is_taken_again_with_half_its_passes(monke
 
     line = straight_line(200.0, V70)
     plain = MileagePrediction(line=line, max_stages=1, workers=1, chunks=1, wear_step=0.5e-3,
-                              rate_change_max=None, **COARSE_TABLES).run()
+                              rate_change_max=None, first_stage_fraction=1.0, **COARSE_TABLES).run()
     assert plain.rejected_stages == 0
     # every pass reports 2.5 times the wear rate of the pass before (above RATE_CHANGE_MAX = 2): the first
     # stage is rejected until its depth is down to wear_step / 2**MAX_HALVINGS, then accepted
@@ -248,7 +248,7 @@ def test_a_stage_whose_wear_rate_jumps_is_taken_again_with_half_its_passes(monke
 
     monkeypatch.setattr(mp, "_run_chunk", doubling)
     controlled = MileagePrediction(line=line, max_stages=2, workers=1, chunks=1, wear_step=0.5e-3,
-                                   **COARSE_TABLES).run()
+                                   first_stage_fraction=1.0, **COARSE_TABLES).run()
     assert controlled.rejected_stages == mp.MAX_HALVINGS
     # the discarded passes are charged to the stages taken again, so every pass run is in the times
     assert sum(t["dynamics"] for t in controlled.timing) >= 0.3 * calls["n"]
@@ -257,6 +257,26 @@ def test_a_stage_whose_wear_rate_jumps_is_taken_again_with_half_its_passes(monke
                                   rel=1e-9)
     with pytest.raises(ConfigError, match="rate_change_max=1.0 is not allowed"):
         MileagePrediction(line=line, rate_change_max=1.0).run()
+
+
+def test_the_first_stage_is_a_share_of_the_wear_step_and_the_next_grow_at_most_twofold():
+    """The first stage removes first_stage_fraction of the wear step (its passes scale exactly, since it runs
+    at the start profiles' wear rate either way); the next stage has at most STAGE_GROWTH_MAX times its
+    passes, so a loop started small does not leap back to whole steps; bad fractions are refused."""
+    import railwear.mileage.prediction as mp
+
+    line = straight_line(200.0, V70)
+    whole = MileagePrediction(line=line, max_stages=1, workers=1, chunks=1, wear_step=0.5e-3,
+                              first_stage_fraction=1.0, **COARSE_TABLES).run()
+    small = MileagePrediction(line=line, max_stages=2, workers=1, chunks=1, wear_step=0.5e-3,
+                              **COARSE_TABLES).run()
+    assert mp.FIRST_STAGE_FRACTION == 0.25
+    assert small.stage_distance[1] == pytest.approx(0.25 * whole.stage_distance[1], rel=1e-9)
+    second = small.stage_distance[2] - small.stage_distance[1]
+    assert second <= mp.STAGE_GROWTH_MAX * small.stage_distance[1] * (1 + 1e-9)
+    for bad in (0.0, 1.5, True):
+        with pytest.raises(ConfigError, match="first_stage_fraction"):
+            MileagePrediction(line=line, first_stage_fraction=bad).run()
 
 
 def test_each_stage_reports_the_running_safety_of_its_pass_as_a_simulation_does():

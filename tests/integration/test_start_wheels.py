@@ -27,17 +27,20 @@ def curve():
 @pytest.fixture(scope="module")
 def worn(curve):
     """Two stages from new wheels: the wheels at the end are a worn fleet's state."""
-    return MileagePrediction(line=curve, max_stages=2, workers=1, wear_step=1e-3).run()
+    return MileagePrediction(line=curve, max_stages=2, workers=1, wear_step=1e-3, first_stage_fraction=1.0).run()
 
 
 def test_a_prediction_starts_from_given_wheels_and_counts_from_the_new_ones(curve, worn):
     start = worn.profiles[-1]
-    again = MileagePrediction(line=curve, max_stages=1, workers=1, wear_step=1e-3, start_wheels=start).run()
+    # whole first steps: a run from given wheels also starts with a part of a step (they may not be run in
+    # on this line), which the run from new does not take again at its third stage
+    again = MileagePrediction(line=curve, max_stages=1, workers=1, wear_step=1e-3, start_wheels=start,
+                              first_stage_fraction=1.0).run()
     for k in range(8):  # stage 0 is the start state, its measures counted from the new profiles
         np.testing.assert_array_equal(again.profiles[0][k].z, start[k].z)
         assert again.measures[0][k] == worn.measures[-1][k]
     # the first stage from the worn state is the third stage of the run from new (same inputs, same bits)
-    continued = MileagePrediction(line=curve, max_stages=3, workers=1, wear_step=1e-3).run()
+    continued = MileagePrediction(line=curve, max_stages=3, workers=1, wear_step=1e-3, first_stage_fraction=1.0).run()
     np.testing.assert_allclose(again.profiles[1][0].z, continued.profiles[3][0].z, rtol=0, atol=1e-15)
     assert again.stage_distance[1] == pytest.approx(continued.stage_distance[3] - continued.stage_distance[2],
                                                     rel=1e-12)

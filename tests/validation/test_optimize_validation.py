@@ -42,6 +42,26 @@ def test_mileage_is_smooth_and_monotone_along_s_x():
     assert np.max(np.abs(residual)) < np.min(np.abs(steps))
 
 
+def test_mileage_scatters_less_than_5_percent_along_s_y_at_s_x_1():
+    """Issue 14, item 6: ln(mileage) at s_x = 1 kN/mm for s_y = 1 ... 10 kN/mm (the seven designs of
+    docs/optimize.md) scatters by less than 5 % rms about a smooth curve (a parabola). Measured 2026-12-24
+    with the first stage a quarter of the wear step: 2.3 % rms, 3.5 % at most, all on radial wear (before:
+    16.6 % rms, two designs flanging to qR); six more designs between them gave 4.4 % rms, one flanging
+    to qR late (841 000 km at s_y = 1.2). 5 % is the issue's bound."""
+    case = Case.load("default")
+    s_y = np.array([1.0, 1.45, 1.9, 2.8, 4.0, 7.0, 10.0])
+    tasks = [evaluation_task(case, {"vehicle.primary_longitudinal_stiffness_kN_per_mm": 1.0,
+                                    "vehicle.primary_lateral_stiffness_kN_per_mm": float(v)}) for v in s_y]
+    with LocalExecutor() as executor:
+        records = executor.map(evaluate_design, tasks)
+    log_mileage = np.array([math.log(r["mileage_km"]) for r in records])
+    residual = log_mileage - np.polyval(np.polyfit(s_y, log_mileage, 2), s_y)
+    rms = float(np.sqrt(np.mean(residual ** 2)))
+    print("s_y [kN/mm]:", s_y.tolist(), "mileage [km]:", [round(r["mileage_km"]) for r in records],
+          "limits:", [r["limit_reached"] for r in records], f"scatter rms {rms:.3f}")
+    assert rms < 0.05
+
+
 def test_optimum_moves_less_than_one_grid_step_when_the_seed_changes():
     """Seeds 1 and 2 of the irregularities: the optimum may differ, but by less than one step of the
     default 4-point map (3 kN/mm), the resolution at which the study reports it."""

@@ -172,6 +172,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                  "its passes (0: stages of the wear step alone)", 0.0, 100.0,
                                  reference="step rejection: Hairer, Norsett & Wanner, Solving ODEs I (1993), "
                                  "sec. II.4"),
+        "first_stage_fraction": Field(float, "-", 0.25, "the first stage's largest removal depth as a share of "
+                                      "the wear step; the stages after it grow at most twofold each while "
+                                      "rate_change_max is set (1: a whole step first)", 0.01, 1.0,
+                                      reference="starting step size: Hairer, Norsett & Wanner, Solving ODEs I "
+                                      "(1993), sec. II.4"),
         "max_stages": Field(int, "-", 80, "most stages kept before giving up", 1, 500),
         "section_length_max_m": Field(float, "m", None, "simulate at most this length of every straight and "
                                       "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
@@ -840,7 +845,8 @@ class Case:
                                  method=self.integrator(), creep_model=self.creep_model(),
                                  normal_model=self.normal_model(), start_wheels=self.start_wheels(),
                                  wear_distribution=w["distribution"], smoothing_length=w["smoothing_mm"] * 1e-3,
-                                 rate_change_max=w["rate_change_max"] or None, **extra)
+                                 rate_change_max=w["rate_change_max"] or None,
+                                 first_stage_fraction=w["first_stage_fraction"], **extra)
 
     def design_variables(self) -> list:
         """The [optimize] variables as `railwear.optimize.study.DesignVariable`: known numeric keys,

@@ -118,6 +118,19 @@ STAGE_GROWTH_MAX = 2.0
 WHEEL_RATE_CHANGE_MAX = 3.0
 #: Wheels below this share of the most worn wheel's wear do not enter `wheel_rate_change` [-].
 RATE_RELEVANT_SHARE = 0.1
+#: The first stage's largest removal depth as a share of the wear step [-]; the stages after it grow by
+#: at most `STAGE_GROWTH_MAX` each. New profiles change fastest: on the outer wheel of a curve the new
+#: S1002 touches 54E1 in two places, and the strips put most of the tread's frictional work on the one at
+#: the flange root, whose larger rolling radius makes it slip. A whole first stage (1 mm, 125 000 -
+#: 250 000 km at s_x = 1 kN/mm) wore that place away at the new profile's rate, and some designs then
+#: lost their steering and flanged to qR within a few stages: along s_y at s_x = 1 the mileage
+#: scattered by 16.6 % rms about a parabola, and which designs flanged changed with the wear step (2.8 and
+#: 10 kN/mm with 1 mm, 1.9 with 0.5 mm). A quarter of a step first and the stages grown from it: none
+#: of those seven designs flanges, 2.3 % rms; over thirteen 4.3 %, one flanging late (issue 14, item 6;
+#: docs/optimize.md). A small first step grown by a bounded
+#: factor is how step-size control starts an integration (Hairer, Norsett & Wanner, Solving Ordinary
+#: Differential Equations I, 1993, sec. II.4, "starting step size").
+FIRST_STAGE_FRACTION = 0.25
 
 
 def _wheel_masses(before, after):
@@ -464,6 +477,10 @@ class MileagePrediction:
         times; a stage has at most `STAGE_GROWTH_MAX` times the passes of the one before; and the stage
         that reaches the limit (or ``distance_max``) is checked by one more pass before the run ends on
         it. None: stages of the wear step alone, as before 2026-12-20.
+    first_stage_fraction : float
+        The first stage's largest removal depth as a share of ``wear_step`` [-], in (0, 1]
+        (`FIRST_STAGE_FRACTION`); 1: a whole wear step from the start profiles, as before 2026-12-24. The
+        stages after it grow by at most `STAGE_GROWTH_MAX` each while ``rate_change_max`` is set.
     """
 
     vehicle: Vehicle | None = None
@@ -490,6 +507,7 @@ class MileagePrediction:
     wear_distribution: str = DEFAULT_DISTRIBUTION
     smoothing_length: float = DEFAULT_SMOOTHING_LENGTH
     rate_change_max: float | None = RATE_CHANGE_MAX
+    first_stage_fraction: float = FIRST_STAGE_FRACTION
 
     def _inputs(self):
         vehicle = self.vehicle or manchester_benchmark_vehicle1()
@@ -515,6 +533,10 @@ class MileagePrediction:
                                                      and self.rate_change_max > 1):
             raise ConfigError(f"rate_change_max={self.rate_change_max!r} is not allowed: give a factor > 1, or None "
                               "for stages of the wear step alone")
+        if isinstance(self.first_stage_fraction, bool) or not (
+                isinstance(self.first_stage_fraction, (int, float)) and 0 < self.first_stage_fraction <= 1):
+            raise ConfigError(f"first_stage_fraction={self.first_stage_fraction!r} is not allowed: give a share of "
+                              "the wear step in (0, 1] (1: a whole step first)")
         if not 1 <= self.max_stages <= 500:
             raise ConfigError(f"max_stages={self.max_stages!r} is outside 1..500")
         for name in ("wheel_right", "wheel_left"):
@@ -554,6 +576,7 @@ class MileagePrediction:
                            "creep_model": creep_model(self.creep_model).describe(),
                            "normal_model": self.normal_model, "distance_max": self.distance_max,
                            "wear_distribution": self.wear_distribution, "smoothing": self.smoothing_length,
+                           "first_stage": self.first_stage_fraction,
                            "start_wheels": None if self.start_wheels is None else
                            [hashlib.sha1(np.concatenate([p.y, p.z]).tobytes()).hexdigest() for p in self.start_wheels],
                            "irregularity": None if self.irregularity is None else
@@ -755,6 +778,8 @@ class MileagePrediction:
             if depth <= 0:
                 raise RailwearError("no wear on any wheel in one pass of the line: check the wear law and line")
             n_pass = self.wear_step / depth
+            if not passes and retake is None:  # the start profiles change fastest (`FIRST_STAGE_FRACTION`)
+                n_pass *= self.first_stage_fraction
             if retake is not None:
                 n_pass = half
             elif passes and self.rate_change_max is not None:  # grow at most twice the last stage's passes

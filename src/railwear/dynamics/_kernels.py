@@ -60,6 +60,16 @@ JACOBIAN_CREEPAGE_FLOOR = 1e-4
 #: Floor of cos(flange contact angle) [-] where the normal gap is turned into a vertical one: 89.9 degrees, so
 #: that a flange face tabulated as vertical still gives a finite lowering.
 MIN_FLANGE_COS = 1.7e-3
+#: Largest h omega [-] of a flange contact's spring between the wheelset and its track mass that one
+#: Rosenbrock step takes; a stiffer contact splits the step (:func:`flange_substeps`). ROS2 damps a linear
+#: stiff mode at any h omega (L-stable), but a worn flange face of 86-88 degrees, where the conformal
+#: patch's stiffness rises from 1e9 to 9e9 N/m within 30 um of approach, kept up a step-to-step limit
+#: cycle at h omega = 6.9 (flange forces of 200-470 kN, (Y/Q)2m 5.0 where h / 4 gives 0.47 with 40 kN;
+#: h / 2, h omega = 3.4, gives 0.53): the default case's start design, optimisation fidelity, last stage.
+#: 4 leaves ordinary flanging (J_KF up to 3e9 N/m, h omega <= 3.7 at the default step) to one step.
+FLANGE_H_OMEGA = 2.0
+#: Most sub-steps a flange contact splits a Rosenbrock step into.
+FLANGE_SUBSTEPS_MAX = 32
 
 
 @njit(cache=True, inline="always")
@@ -1145,6 +1155,22 @@ def _flanges_in_contact(jac):
 
 
 @njit(cache=True, inline="always")
+def flange_substeps(P, jac, h):
+    """Number of equal sub-steps [-] of a Rosenbrock step of ``h`` [s] that keeps h omega of the stiffest
+    flange contact in ``jac`` at most FLANGE_H_OMEGA: omega^2 = k (1 / m_track + 1 / m_wheelset), its
+    lateral spring k = J_KF [N/m] between the wheelset and its track mass (the two-mass mode; the track's
+    and the primary's springs are far softer); at most FLANGE_SUBSTEPS_MAX, 1 without flange contact."""
+    k = 0.0
+    for wheel in range(N_WHEELS):
+        if jac[wheel, J_KF] > k:
+            k = jac[wheel, J_KF]
+    if not k > 0.0:
+        return 1
+    h_omega = h * np.sqrt(k * (1.0 / P[M_T] + 1.0 / P[M_W]))
+    return min(FLANGE_SUBSTEPS_MAX, max(1, int(np.ceil(h_omega / FLANGE_H_OMEGA - 1e-12))))
+
+
+@njit(cache=True, inline="always")
 def _flange_onset(mask, jac):
     """Whether a wheel penetrates its flange (or left the table, J_PEN = 1) in the last evaluation whose
     flange was open where J was taken (bit clear in ``mask``)."""
@@ -1266,6 +1292,17 @@ def rosenbrock_step(x, h, h_explicit, ros_gamma, ros_a, ros_c, ros_m, k1, ws, sc
     return status, st, substeps
 
 
+@njit(cache=True, inline="always")
+def _copy_step_start(x, k1, jac, x_to, k1_to, jac_to):
+    """Copy a step's start: the state, f there and the Jacobian inputs there."""
+    for i in range(x.shape[0]):
+        x_to[i] = x[i]
+        k1_to[i] = k1[i]
+    for wheel in range(N_WHEELS):
+        for j in range(N_JAC):
+            jac_to[wheel, j] = jac[wheel, j]
+
+
 @njit(cache=True, error_model="numpy")
 def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a, ros_c, ros_m, P, cx, cf, cn, dyn,
               line, irr, s_end, out_t, out_x, out_diag, wear, wear_every):
@@ -1278,8 +1315,10 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
     (railwear.wear.accumulation.WearAccumulator.arrays, or ``inactive_arrays``): every ``wear_every``
     steps the wheels' wear since the last sample is added to it (railwear.wear._kernels.accumulate).
     The Rosenbrock-W tableau (``ros_*``, see :func:`rosenbrock_step`) and ``h_explicit`` [s], the RK4
-    sub-step it takes in flange contact, are ignored by RK4. Returns (status, number of records, steps,
-    RK4 sub-steps taken).
+    sub-step it takes in flange contact, are ignored by RK4. A Rosenbrock step whose flange contact is
+    very stiff at its start or end is taken in equal parts (:func:`flange_substeps`); the records and the
+    wear samples still come every ``record_every`` / ``wear_every`` whole steps. Returns (status, number of
+    records, steps, RK4 sub-steps taken).
     """
     n = x0.shape[0]
     x = x0.copy()
@@ -1290,6 +1329,7 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
     cbuf = np.empty(dyn.shape[4])
     jac = np.zeros((N_WHEELS, N_JAC))
     jac_stage = np.zeros((N_WHEELS, N_JAC))
+    x_start, k1_start, jac_start = np.empty(n), np.empty(n), np.zeros((N_WHEELS, N_JAC))  # x_n of a step taken again
     u = np.zeros((ros_m.shape[0], n))
     LU = np.zeros((N_BLOCKS, 6, 6))
     piv = np.zeros((N_BLOCKS, 6), dtype=np.int64)
@@ -1321,9 +1361,31 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
         if method == METHOD_RK4:
             status, st, sub = rk4_step(x, h, k1, ws, scratch, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
         else:
-            status, st, sub = rosenbrock_step(x, h, h_explicit, ros_gamma, ros_a, ros_c, ros_m, k1, ws, scratch,
-                                              jac_stage, u, LU, piv, ub, jv, jq, jqe, P, cx, cf, cn, dyn, line, irr,
-                                              diag, cbuf, jac, want)
+            # a very stiff flange contact takes the step in equal parts (flange_substeps), as many as the
+            # stiffer of its start and its end asks for: a step that ends stiffer than it began is taken
+            # again from x_n in more parts. The spatial model's frame blocks, factored once for h, are
+            # factored for the part and back
+            _copy_step_start(x, k1, jac, x_start, k1_start, jac_start)
+            n_part = flange_substeps(P, jac, h)
+            while True:
+                h_part = h / n_part
+                if n_part > 1 and n >= N_STATE_SPATIAL:
+                    ros2_matrices(P, jac, jv, jq, jqe, ros_gamma * h_part, LU, piv, N_WHEELSETS, N_BLOCKS)
+                sub = 0
+                for part in range(n_part):
+                    status, st, sub_part = rosenbrock_step(x, h_part, h_explicit, ros_gamma, ros_a, ros_c, ros_m,
+                                                           k1, ws, scratch, jac_stage, u, LU, piv, ub, jv, jq, jqe,
+                                                           P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want)
+                    sub += sub_part
+                    if status != 0 or st != 0:
+                        break
+                if n_part > 1 and n >= N_STATE_SPATIAL:
+                    ros2_matrices(P, jac, jv, jq, jqe, ros_gamma * h, LU, piv, N_WHEELSETS, N_BLOCKS)
+                n_end = flange_substeps(P, jac, h)
+                if status != 0 or st != 0 or n_end <= n_part or n_part >= FLANGE_SUBSTEPS_MAX:
+                    break
+                n_part = n_end
+                _copy_step_start(x_start, k1_start, jac_start, x, k1, jac)
         substeps += sub
         if status == STATUS_DIVERGED:
             return STATUS_DIVERGED, n_rec, step, substeps

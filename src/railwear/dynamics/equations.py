@@ -764,12 +764,35 @@ def frame_vertical_jacobian_numpy(m: ModelArrays) -> np.ndarray:
     return J
 
 
+def flange_substeps_numpy(m: ModelArrays, jac: np.ndarray, h: float) -> int:
+    """Twin of ``_kernels.flange_substeps``: the equal parts [-] of a Rosenbrock step of ``h`` [s] that keep
+    h sqrt(k (1 / m_track + 1 / m_wheelset)) <= ``_kernels.FLANGE_H_OMEGA`` for the stiffest flange spring
+    k = J_KF [N/m] of ``jac``."""
+    k = float(np.max(jac[:, L.J_KF], initial=0.0))
+    if k <= 0.0:
+        return 1
+    h_omega = h * np.sqrt(k * (1.0 / m.P[L.M_T] + 1.0 / m.P[L.M_W]))
+    return int(min(K.FLANGE_SUBSTEPS_MAX, max(1, np.ceil(h_omega / K.FLANGE_H_OMEGA - 1e-12))))
+
+
 def rosenbrock_step_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays) -> np.ndarray:
-    """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of ``_kernels.rosenbrock_step`` where no flange
-    closes within the step, which the kernel takes by RK4): W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h
-    with W = I / (gamma h) - J, dense; the distance s, outside the Jacobian, goes with J = 0. A spatial
-    state adds the frames' vertical blocks (:func:`frame_vertical_jacobian_numpy`)."""
+    """One Rosenbrock-W step of ``h`` [s] from ``x`` (twin of the compiled driver's step where no flange
+    closes within the step, which the kernel takes by RK4), in :func:`flange_substeps_numpy` equal parts
+    where a flange contact at ``x`` is very stiff: W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with
+    W = I / (gamma h) - J, dense; the distance s, outside the Jacobian, goes with J = 0. A spatial state
+    adds the frames' vertical blocks (:func:`frame_vertical_jacobian_numpy`)."""
     f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
+    parts = flange_substeps_numpy(m, jac, h)
+    for part in range(parts):
+        if part > 0:
+            f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
+        x = _rosenbrock_part_numpy(x, h / parts, tableau, m, f0, jac)
+    return x
+
+
+def _rosenbrock_part_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays, f0: np.ndarray,
+                           jac: np.ndarray) -> np.ndarray:
+    """One Rosenbrock-W step of ``h`` [s] from ``x`` with f0 = f(x) and the Jacobian inputs ``jac`` at x."""
     J = np.zeros((x.size, x.size))
     J[:VL.S_INDEX, :VL.S_INDEX] = rosenbrock_jacobian_numpy(m, jac)
     if x.size >= VL.N_STATE_SPATIAL:

@@ -47,7 +47,8 @@ def test_mileage_scatters_less_than_5_percent_along_s_y_at_s_x_1():
     docs/optimize.md) scatters by less than 5 % rms about a smooth curve (a parabola). Measured 2026-12-24
     with the first stage a quarter of the wear step: 2.3 % rms, 3.5 % at most, all on radial wear (before:
     16.6 % rms, two designs flanging to qR); six more designs between them gave 4.4 % rms, one flanging
-    to qR late (841 000 km at s_y = 1.2). 5 % is the issue's bound."""
+    to qR late (841 000 km at s_y = 1.2). With the split flange steps (2026-12-25): 3.0 % rms, 5.0 % at
+    most, s_y = 10 ending on qR at 559 000 km. 5 % is the issue's bound."""
     case = Case.load("default")
     s_y = np.array([1.0, 1.45, 1.9, 2.8, 4.0, 7.0, 10.0])
     tasks = [evaluation_task(case, {"vehicle.primary_longitudinal_stiffness_kN_per_mm": 1.0,

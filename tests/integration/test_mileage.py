@@ -281,9 +281,10 @@ def test_the_first_stage_is_a_share_of_the_wear_step_and_the_next_grow_at_most_t
 
 def test_each_stage_reports_the_running_safety_of_its_pass_as_a_simulation_does():
     """The wear loop's passes give the EN 14363-style maxima per stage (railwear.dynamics.safety). On ideal
-    track in a steady 500 m curve they are quasi-static, so the pass's samples every 0.05 s give what a
-    simulation of the same line with samples every 0.01 s and the 20 Hz low-pass gives: within 2 % (0.2 %
-    measured; the 2 m windows see 2 or 10 samples)."""
+    track in a steady 500 m curve they are quasi-static, so the pass's samples every 0.02 s
+    (SAFETY_RECORD_INTERVAL) give what a simulation of the same line with samples every 0.01 s gives, both
+    low-passed at 20 Hz: within 2 % (0.2 % measured with samples every 0.05 s; the 2 m windows see 5 or 10
+    samples)."""
     from railwear.dynamics.simulation import Simulation
     from railwear.track.line import curve_line
 

@@ -86,6 +86,12 @@ WHEEL_KEYS = tuple(f"wheelset{w + 1}_{side}" for w in range(4) for side in ("rig
 #: changed by 0.01 % per wheel and 0.02 % of the largest bin (every 40 ms: 0.03 %), at 45 % more dynamics
 #: time (the strip kernel costs ~2.5 us per wheel and sample).
 WEAR_SAMPLING = 2e-2
+#: Time between the records of a pass [s], from which its running-safety quantities come: 50 Hz, so that
+#: EN 14363's 20 Hz low-pass lies below their Nyquist frequency and acts. Every 0.05 s (before) the low-pass
+#: could not act and the 2 m means aliased: on the pass of tests/integration/test_stiff_flange.py's worn
+#: wheels the largest (Y/Q)2m read 0.62 and 0.43 in two chunks against 0.55 and 0.50 from every step,
+#: 0.56 and 0.53 at this interval. The records share the wear samples' steps (`WEAR_SAMPLING`).
+SAFETY_RECORD_INTERVAL = 2e-2
 #: Distance a chunk's simulation starts before the chunk, so that its start transient is not counted [m].
 LEAD_IN = 50.0
 #: Longest distance a chunk's simulation may start before its lead-in to start on straight track [m]
@@ -180,7 +186,7 @@ def _run_chunk(task: dict) -> dict:
     h, x0, s_end = task["step"], task["x0"], task["s_end"]
     speed = task["speed"]
     n_steps = int(np.ceil((s_end - x0[S_INDEX]) / speed / h * 1.05)) + 10
-    record_every = max(1, int(round(0.05 / h)))
+    record_every = max(1, int(round(SAFETY_RECORD_INTERVAL / h)))
     n_out = n_steps // record_every + 3
     out_t, out_x = np.zeros(n_out), np.zeros((n_out, x0.size))
     out_d = np.zeros((n_out, N_WHEELS, N_DIAG))
@@ -375,7 +381,7 @@ class MileageResult(Result):
         return Table(
             "running_safety_per_stage", "per stage, the largest running-safety quantities of its pass of the line "
                                         "(on the profiles at the stage's start) per section class, EN 14363 style "
-                                        "from samples every 0.05 s (no 20 Hz low-pass: it lies above their 10 Hz)",
+                                        "from samples every 0.02 s, low-passed at 20 Hz",
             [Column("stage", "-", [r[0] for r in rows]), Column("stage start", "km", [r[1] / 1e3 for r in rows]),
              Column("section class", "-", [r[2] for r in rows])]
             + [Column(label, unit, [r[3].get(key) for r in rows]) for key, label, unit in keys])

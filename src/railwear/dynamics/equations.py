@@ -780,14 +780,19 @@ def rosenbrock_step_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays) -> n
     closes within the step, which the kernel takes by RK4), in :func:`flange_substeps_numpy` equal parts
     where a flange contact at ``x`` is very stiff: W u_i = f(x + sum a_ij u_j) + sum c_ij u_j / h with
     W = I / (gamma h) - J, dense; the distance s, outside the Jacobian, goes with J = 0. A spatial state
-    adds the frames' vertical blocks (:func:`frame_vertical_jacobian_numpy`)."""
-    f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
-    parts = flange_substeps_numpy(m, jac, h)
-    for part in range(parts):
-        if part > 0:
-            f0, _, _, jac = rhs_numpy(x, m, jacobian=True)
-        x = _rosenbrock_part_numpy(x, h / parts, tableau, m, f0, jac)
-    return x
+    adds the frames' vertical blocks (:func:`frame_vertical_jacobian_numpy`). As the driver, a step that
+    ends stiffer than it began is taken again from ``x`` in as many parts as its end asks for."""
+    f_start, _, _, jac_start = rhs_numpy(x, m, jacobian=True)
+    parts = flange_substeps_numpy(m, jac_start, h)
+    while True:
+        end, f0, jac = x, f_start, jac_start
+        for _ in range(parts):
+            end = _rosenbrock_part_numpy(end, h / parts, tableau, m, f0, jac)
+            f0, _, _, jac = rhs_numpy(end, m, jacobian=True)
+        needed = flange_substeps_numpy(m, jac, h)
+        if needed <= parts or parts >= K.FLANGE_SUBSTEPS_MAX:
+            return end
+        parts = needed
 
 
 def _rosenbrock_part_numpy(x: np.ndarray, h: float, tableau, m: ModelArrays, f0: np.ndarray,

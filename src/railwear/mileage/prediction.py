@@ -133,7 +133,8 @@ RATE_RELEVANT_SHARE = 0.1
 #: scattered by 16.6 % rms about a parabola, and which designs flanged changed with the wear step (2.8 and
 #: 10 kN/mm with 1 mm, 1.9 with 0.5 mm). A quarter of a step first and the stages grown from it: none
 #: of those seven designs flanges, 2.3 % rms; over thirteen 4.3 %, one flanging late (issue 14, item 6;
-#: docs/optimize.md). A small first step grown by a bounded
+#: docs/optimize.md; 3.0 % rms over the seven since the split flange steps, s_y = 10 flanging to qR late).
+#: A small first step grown by a bounded
 #: factor is how step-size control starts an integration (Hairer, Norsett & Wanner, Solving Ordinary
 #: Differential Equations I, 1993, sec. II.4, "starting step size").
 FIRST_STAGE_FRACTION = 0.25

@@ -78,6 +78,12 @@ def bench_lookup() -> dict:
             "value": round(per_call, 2), "unit": "ns", "target": 100.0, "ok": per_call <= 100.0}
 
 
+#: Runs of a real-time benchmark, of which the fastest counts (as timeit advises: slower runs were
+#: disturbed). On the shared 2-core machine one run of the same kernel reads anywhere from 200 to 370 x
+#: real time, in spells of seconds to minutes; three runs often all fell in a slow spell.
+REPEATS = 7
+
+
 def _straight_with_irregularities(length: float):
     from railwear.track.irregularity import IrregularitySpec, synthesize
     from railwear.track.line import straight_line
@@ -100,12 +106,12 @@ def bench_real_time_factor() -> list[dict]:
     for method in METHODS:
         sim = Simulation(line=line, irregularity=irregularity, start=20.0, end=2000.0, method=method)
         sim.run()  # warm-up (contact table)
-        runs = [sim.run() for _ in range(3)]
-        best = max(runs, key=lambda r: r.real_time_factor)  # the least disturbed of three
+        runs = [sim.run() for _ in range(REPEATS)]
+        best = max(runs, key=lambda r: r.real_time_factor)  # the least disturbed run
         factors[method] = best.real_time_factor
         target = 300.0 if method == DEFAULT_METHOD else None
         out.append({"name": f"real-time factor, 30 DOF + irregularities, 70 km/h, {method} at its "
-                            f"{best.step * 1e3:.2f} ms step (one core, best of 3)",
+                            f"{best.step * 1e3:.2f} ms step (one core, best of {REPEATS})",
                     "value": round(best.real_time_factor, 1), "unit": "x", "target": target,
                     "ok": target is None or best.real_time_factor >= target})
     model, x0, *_ = Simulation(line=line, irregularity=irregularity, start=20.0, end=2000.0).prepare()
@@ -142,10 +148,10 @@ def bench_contact_models() -> list[dict]:
             sim = Simulation(line=line, irregularity=irregularity, start=20.0, end=end, pair=pair, table=table,
                              creep_model=creep)
             sim.run()  # warm-up
-            best = max((sim.run() for _ in range(3)), key=lambda r: r.real_time_factor)
+            best = max((sim.run() for _ in range(REPEATS)), key=lambda r: r.real_time_factor)
             target = 300.0 if (normal == "kik_piotrowski" and creep == DEFAULT_CREEP_MODEL) else None
             out.append({"name": f"real-time factor, normal {normal}, creep {creep}, {DEFAULT_METHOD} "
-                                f"(one core, best of 3)",
+                                f"(one core, best of {REPEATS})",
                         "value": round(best.real_time_factor, 1), "unit": "x", "target": target,
                         "ok": target is None or best.real_time_factor >= target})
     return out
@@ -165,10 +171,10 @@ def bench_vehicle_models() -> list[dict]:
         sim = Simulation(vehicle=manchester_benchmark_vehicle1(model=model), line=line, irregularity=irregularity,
                          start=20.0, end=2000.0)
         sim.run()  # warm-up
-        best = max((sim.run() for _ in range(3)), key=lambda r: r.real_time_factor)
+        best = max((sim.run() for _ in range(REPEATS)), key=lambda r: r.real_time_factor)
         target = 300.0 if model == "spatial" else None
         out.append({"name": f"real-time factor, {model} model ({best.state.shape[1]} states), {DEFAULT_METHOD} "
-                            "(one core, best of 3)",
+                            f"(one core, best of {REPEATS})",
                     "value": round(best.real_time_factor, 1), "unit": "x", "target": target,
                     "ok": target is None or best.real_time_factor >= target})
     return out

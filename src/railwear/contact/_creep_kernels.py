@@ -48,7 +48,7 @@ def linear_saturated(semi_axis_a, semi_axis_b, normal_force, gx, gy, phi, fricti
     return fx * eps, fy * eps, mz * eps, eps
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def polach(semi_axis_a, semi_axis_b, normal_force, gx, gy, phi, friction, shear_modulus, c11, c22, c23,
            rolling_speed, adhesion_reduction, slip_reduction, friction_ratio, friction_decay):
     """(Fx [N], Fy [N], Mz [N m], secant [-]) of Polach's model (twin of ``polach.polach``, same equations in

@@ -28,7 +28,7 @@ def _shape(elliptic, s):
     return np.sqrt(q) if elliptic else q
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def fastsim(semi_axis_a, semi_axis_b, normal_force, gx, gy, phi, friction, shear_modulus, c11, c22, c23, nx, ny,
             elliptic):
     """(Fx [N], Fy [N], Mz [N m], secant [-]) of FASTSIM on an elliptic patch.
@@ -111,7 +111,7 @@ def fastsim(semi_axis_a, semi_axis_b, normal_force, gx, gy, phi, friction, shear
     return fx, fy, mz, secant
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def weighted_flexibility(half_length, peak_pressure, strip_width, gx, gy, phi, L1, L2, L3):
     """Kalker's single (weighted-average) flexibility L [m/Pa] of a patch of strips at these creepages.
 
@@ -135,7 +135,7 @@ def weighted_flexibility(half_length, peak_pressure, strip_width, gx, gy, phi, L
     return (abs(gx) * L1 + abs(gy) * L2 + c * abs(phi) * L3) / norm
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def fastsim_strips(lateral_position, half_length, peak_pressure, strip_width, gx, gy, phi, friction, L1, L2, L3,
                    weighted_flexibility, elements_per_strip, elliptic_pressure, out_fx, out_fy, out_normal,
                    out_slip_fraction, out_work_density):

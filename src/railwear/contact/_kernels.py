@@ -80,7 +80,7 @@ def _frac_interp(values, fi):
     return values[i] * (1.0 - f) + values[i + 1] * f
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def side_minima(y_ws, psi, phi, s, r, drds, split, rail_y0, rail_dy, rail_z, gaps, result):
     """Lowest vertical wheel-rail gap in the flange and tread regions of one wheel (wheelset z = 0).
 
@@ -114,14 +114,14 @@ def side_minima(y_ws, psi, phi, s, r, drds, split, rail_y0, rail_dy, rail_z, gap
         result[region, 1] = fi
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _height(res, support_tread_only):
     if support_tread_only:
         return res[0, 0]
     return min(res[0, 0], res[1, 0])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _roll_balance(phi, y_ws, psi, sR, rR, dR, splitR, sL, rL, dL, splitL, railR_y0, railR_dy, railR_z,
                   railL_y0, railL_dy, railL_z, support_tread_only, gapsR, gapsL, resR, resL):
     side_minima(y_ws, psi, phi, sR, rR, dR, splitR, railR_y0, railR_dy, railR_z, gapsR, resR)
@@ -132,7 +132,7 @@ def _roll_balance(phi, y_ws, psi, sR, rR, dR, splitR, sL, rL, dL, splitL, railR_
     return hR - hL
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def solve_roll(y_ws, psi, phi_guess, sR, rR, dR, splitR, sL, rL, dL, splitL,
                railR_y0, railR_dy, railR_z, railL_y0, railL_dy, railL_z,
                support_tread_only, gapsR, gapsL, resR, resL):
@@ -217,7 +217,7 @@ def solve_roll(y_ws, psi, phi_guess, sR, rR, dR, splitR, sL, rL, dL, splitL,
 NORMAL_GAP_WINDOW = 0.02
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def region_normal_gap(y_ws, psi, phi, s, r, drds, lo, hi, cz, rail_y0, rail_dy, rail_z, y_contact, theta):
     """Gap [m] of the wheel region lo..hi-1 to the rail normal to the contact plane of angle ``theta``
     [rad] (track frame, arctan of the rail slope at the contact point ``y_contact`` [m]); negative where
@@ -285,7 +285,7 @@ def region_normal_gap(y_ws, psi, phi, s, r, drds, lo, hi, cz, rail_y0, rail_dy, 
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def contact_quantities(y_ws, psi, phi, side_sign, s, r, drds, curv_w, wheel_y, split, res, cz,
                        rail_offset, rail_y0, rail_dy, rail_z, rail_slope, rail_curv, out):
     """Fill ``out[region, quantity]`` for one wheel from the refined minima ``res`` (see CONTACT_QUANTITIES)."""
@@ -371,7 +371,7 @@ def build_table(y_grid, psi_grid, with_roll, support_tread_only,
                                    offL, railL_y0, railL_dy, railL_z, railL_slope, railL_curv, values[ip, iy, 1])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def lookup_wheel(values, y0, dy, psi0, dpsi, y, psi, side, out):
     """Bilinear interpolation of all quantities of one wheel at (y, psi); False if outside the table
     (also for a NaN position, whose range test fails).
@@ -418,7 +418,7 @@ PATCH_STRIP_WIDTHS = (2e-4, 1e-4)
 PATCH_WINDOW = 0.03
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _region_strips(gaps, lo, hi, g_min, cos_g, wy, centre, strip_width, start, region, out):
     """The window of strips of one region around its contact point (see build_patch_levels)."""
     n_strips = out.shape[0]

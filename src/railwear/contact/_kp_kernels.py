@@ -16,7 +16,7 @@ _E_OVER_4 = 4.0 / np.e
 _HALF_PI = 0.5 * np.pi
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _k_minus_e(k2):
     """K(k) - E(k) of the parameter k**2 in [0, 1) by the AGM: K = pi / (2 a_N),
     K - E = K sum_n 2**(n-1) c_n**2 (A&S 17.6.3-17.6.4)."""
@@ -37,7 +37,7 @@ def _k_minus_e(k2):
     return _HALF_PI / a * total
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _antiderivative(t, a):
     """int ln(1 + a**2/t**2) dt = t ln(1 + a**2/t**2) + 2 a arctan(t/a)."""
     if t == 0.0:
@@ -45,7 +45,7 @@ def _antiderivative(t, a):
     return t * np.log1p((a / t) * (a / t)) + 2.0 * a * np.arctan(t / a)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _strip_kernel(l, offset, width):
     """Twin of ``kik_piotrowski._strip_kernel`` for one strip [m]."""
     d = abs(offset)
@@ -59,7 +59,7 @@ def _strip_kernel(l, offset, width):
             - _antiderivative(offset - 0.5 * width, a))
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def kp_region(lateral_position, separation, longitudinal_curvature, approach, youngs_modulus, poisson_ratio,
               virtual_penetration, out_half_length, out_pressure):
     """Kik-Piotrowski patch of one wheel region's strips; returns

@@ -49,6 +49,12 @@ from railwear.wear.accumulation import ACC_ACTIVE
 METHOD_ROSENBROCK, METHOD_RK4 = 0, 1
 
 
+# The step loop and the functions it calls in every step are compiled without numba's runtime reference
+# counting (its ``_nrt`` option, False): none of them allocates, every array they see is allocated by
+# their caller (integrate), and the atomic increment and decrement of an array's count on every call and
+# every view (``dyn[w]``, ``x[0:N_DOF]``) took a quarter of the compiled time of a step (perf, spatial
+# model, 2026-12-25); without them the spatial model's kernel runs 1.18-1.29 times as fast, to the same
+# bits (docs/dynamics.md). The wear, creep and contact-search kernels are compiled the same way.
 # No fast-math, here or in any kernel: with reassociation allowed, LLVM orders sums differently in each
 # kernel that links the right-hand side, and which copy a process ran depended on which kernel it loaded
 # first (a 1e-16 difference that the wear loop amplifies); strict IEEE arithmetic rounds alike in every
@@ -475,7 +481,7 @@ def _axlebox_vertical(zq, zv, Qz, P, line, irr, s_w, V, j, Xw, i_irr, f_irr):
     return f_r, f_l
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(x, dx, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, want_diag=True):
     """Time derivative ``dx`` of the state ``x``; per-wheel diagnostics into ``diag``; returns a status.
 
@@ -885,7 +891,7 @@ def _block_index(w, i):
     return WHEELSET0 + WHEELSET_STRIDE * w + i if i < WHEELSET_STRIDE else TRACK0 + TRACK_STRIDE * w + (i - WHEELSET_STRIDE)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def wheelset_creep_jacobian(P, jac, w, out):
     """Velocity Jacobian J_vv [1/s] of wheelset w's block (y, psi, beta, x, right and left track mass).
 
@@ -949,7 +955,7 @@ def _block_inertia(P, i):
     return P[M_T]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def wheelset_suspension_jacobian(P, cx, cf, cn, w, jv, jq):
     """Constant part of wheelset w's block Jacobian: velocity ``jv`` [1/s] and position ``jq`` [1/s^2]
     derivatives of the accelerations from its own primary suspension (the bogie frame held fixed; the
@@ -994,7 +1000,7 @@ def wheelset_suspension_jacobian(P, cx, cf, cn, w, jv, jq):
 N_BLOCKS = N_WHEELSETS + 2
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def frame_vertical_jacobian(P, j, jv, jq):
     """Constant vertical block of bogie frame ``j`` (z, roll, pitch) of the spatial model: velocity ``jv``
     [1/s] and position ``jq`` [1/s^2] derivatives of its accelerations from its four primary vertical
@@ -1069,7 +1075,7 @@ def _lu6_solve(A, piv, b):
         b[i] /= A[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ros2_matrices(P, jac, jv, jq, jqe, gh, LU, piv, first=0, stop=N_WHEELSETS):
     """Factor W = I - gh J_vv - gh^2 J_vq per block ``first`` .. ``stop`` - 1 (gh = gamma h [s]): for each
     wheelset J_vv the creep damping at the current state plus the constant ``jv``, J_vq the constant
@@ -1109,7 +1115,7 @@ def _frame_index(j, i):
     return VERTICAL0 + VERTICAL_STRIDE * (1 + j) + i
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def ros2_solve(k, jq, LU, piv, gh, ub):
     """k <- (I - gh J)^-1 k for J = [[0, I], [J_vq, J_vv]] with J_vv, J_vq on the blocks only: the
     velocities solve W kv = fv + gh J_vq fq, the positions follow as kq = fq + gh kv. A spatial state
@@ -1303,6 +1309,16 @@ def _copy_step_start(x, k1, jac, x_to, k1_to, jac_to):
             jac_to[wheel, j] = jac[wheel, j]
 
 
+@njit(cache=True, inline="always")
+def _record(out_x, out_diag, row, x, diag):
+    """out_x[row] = x, out_diag[row] = diag (element by element: a slice assignment needs the runtime)."""
+    for i in range(x.shape[0]):
+        out_x[row, i] = x[i]
+    for wheel in range(diag.shape[0]):
+        for j in range(diag.shape[1]):
+            out_diag[row, wheel, j] = diag[wheel, j]
+
+
 @njit(cache=True, error_model="numpy")
 def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a, ros_c, ros_m, P, cx, cf, cn, dyn,
               line, irr, s_end, out_t, out_x, out_diag, wear, wear_every):
@@ -1318,25 +1334,35 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
     sub-step it takes in flange contact, are ignored by RK4. A Rosenbrock step whose flange contact is
     very stiff at its start or end is taken in equal parts (:func:`flange_substeps`); the records and the
     wear samples still come every ``record_every`` / ``wear_every`` whole steps. Returns (status, number of
-    records, steps, RK4 sub-steps taken).
+    records, steps, RK4 sub-steps taken). It allocates the work arrays; the loop is
+    :func:`_integrate_steps`, compiled without reference counting (see the note at the top).
     """
     n = x0.shape[0]
-    x = x0.copy()
-    k1 = np.empty(n)
-    ws = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))  # k2-k4, tmp, x_prev, f_prev
-    scratch = np.zeros((N_WHEELS, N_DIAG))  # diagnostics of the stage evaluations (not kept)
-    diag = np.zeros((N_WHEELS, N_DIAG))
-    cbuf = np.empty(dyn.shape[4])
-    jac = np.zeros((N_WHEELS, N_JAC))
-    jac_stage = np.zeros((N_WHEELS, N_JAC))
-    x_start, k1_start, jac_start = np.empty(n), np.empty(n), np.zeros((N_WHEELS, N_JAC))  # x_n of a step taken again
-    u = np.zeros((ros_m.shape[0], n))
-    LU = np.zeros((N_BLOCKS, 6, 6))
-    piv = np.zeros((N_BLOCKS, 6), dtype=np.int64)
-    ub = np.zeros(6)
-    jv = np.zeros((N_BLOCKS, 6, 6))
-    jq = np.zeros((N_BLOCKS, 6, 6))
-    jqe = np.zeros((N_BLOCKS, 6, 6))
+    vectors = np.empty((10, n))  # x, k1, k2-k4, tmp, x_prev, f_prev, and x_n, f(x_n) of a step taken again
+    vectors[0] = x0
+    blocks = np.zeros((4, N_BLOCKS, 6, 6))  # LU, jv, jq, jqe
+    return _integrate_steps(method, h, h_explicit, n_steps, record_every, ros_gamma, ros_a, ros_c, ros_m, P, cx, cf,
+                            cn, dyn, line, irr, s_end, out_t, out_x, out_diag, wear, wear_every, vectors,
+                            np.zeros((N_WHEELS, N_DIAG)), np.zeros((N_WHEELS, N_DIAG)), np.zeros((N_WHEELS, N_JAC)),
+                            np.zeros((N_WHEELS, N_JAC)), np.zeros((N_WHEELS, N_JAC)), np.empty(dyn.shape[4]),
+                            np.zeros((ros_m.shape[0], n)),
+                            blocks[0], blocks[1], blocks[2], blocks[3], np.zeros((N_BLOCKS, 6), dtype=np.int64),
+                            np.zeros(6))
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _integrate_steps(method, h, h_explicit, n_steps, record_every, ros_gamma, ros_a, ros_c, ros_m, P, cx, cf, cn,
+                     dyn, line, irr, s_end, out_t, out_x, out_diag, wear, wear_every, vectors, diag, scratch, jac,
+                     jac_stage, jac_start, cbuf, u, LU, jv, jq, jqe, piv, ub):
+    """The step loop of :func:`integrate`, on the work arrays that it allocates: ``vectors`` (10, n) holds the
+    state and the method's vectors (rows: x, k1, k2, k3, k4, tmp, x_prev, f_prev, x_start, k1_start);
+    ``diag``, ``scratch``: the kept and the stages' wheel diagnostics; ``jac``, ``jac_stage``,
+    ``jac_start``: Jacobian inputs at the step's start, at a stage, at the start of a step taken again."""
+    n = vectors.shape[1]
+    x = vectors[0]
+    k1 = vectors[1]
+    ws = (vectors[2], vectors[3], vectors[4], vectors[5], vectors[6], vectors[7])  # k2-k4, tmp, x_prev, f_prev
+    x_start, k1_start = vectors[8], vectors[9]
     if method == METHOD_ROSENBROCK:
         for w in range(N_WHEELSETS):
             wheelset_suspension_jacobian(P, cx, cf, cn, w, jv[w], jq[w])
@@ -1348,8 +1374,7 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
     substeps = 0
     status = rhs(x, k1, P, cx, cf, cn, dyn, line, irr, diag, cbuf, jac, True)
     out_t[0] = 0.0
-    out_x[0, :] = x
-    out_diag[0, :, :] = diag
+    _record(out_x, out_diag, 0, x, diag)
     n_rec = 1
     if status != 0:
         return status, n_rec, 0, 0
@@ -1399,8 +1424,7 @@ def integrate(method, x0, h, h_explicit, n_steps, record_every, ros_gamma, ros_a
         if record or status != 0 or x[S_INDEX] >= s_end:
             if n_rec < out_t.shape[0]:
                 out_t[n_rec] = step * h
-                out_x[n_rec, :] = x
-                out_diag[n_rec, :, :] = diag
+                _record(out_x, out_diag, n_rec, x, diag)
                 n_rec += 1
         if status != 0:
             return status, n_rec, step, substeps

@@ -89,7 +89,7 @@ def _ellipse_cdf(u):
     return 0.5 + (u * np.sqrt(1.0 - u * u) + np.arcsin(u)) / np.pi
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def spread(bin_y0, bin_width, centre, half_width, mass, row, angle, angle_row):
     """Add ``mass`` [kg] to the bins of ``row`` as an ellipse of ``half_width`` [m] around ``centre`` [m].
 
@@ -116,7 +116,7 @@ def spread(bin_y0, bin_width, centre, half_width, mass, row, angle, angle_row):
         angle_row[j] += mass * part * angle
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def spread_uniform(bin_y0, bin_width, lo, hi, mass, row, angle, angle_row):
     """Add ``mass`` [kg] to the bins of ``row`` uniformly over [lo, hi] [m] of the wheel's lateral coordinate
     (one strip of a patch); mass outside the binned range goes to the end bins."""
@@ -142,7 +142,7 @@ def spread_uniform(bin_y0, bin_width, lo, hi, mass, row, angle, angle_row):
         angle_row[j] += part * angle
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def gather_strips(strip_start, strip_separation, y0, dy, psi0, dpsi, y, psi, side, region, out):
     """The strips' separations [m] of one wheel region at wheelset shift ``y`` [m] and yaw ``psi`` [rad],
     bilinear between the table's nodes strip by strip (twin: ``ContactTable.strips``).
@@ -194,7 +194,7 @@ def gather_strips(strip_start, strip_separation, y0, dy, psi0, dpsi, y, psi, sid
     return first, count
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def strip_loads(separation, count, cos_angle, radius, approach, virtual_penetration, normal_force, strip_width,
                 half, pressure):
     """Kik-Piotrowski half-lengths [m] and peak pressures [Pa] of ``count`` strips at ``approach`` [m].
@@ -226,7 +226,7 @@ def strip_loads(separation, count, cos_angle, radius, approach, virtual_penetrat
     return normal_force
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def hertz_strips(semi_axis_a, semi_axis_b, normal_force, half, pressure, lateral):
     """HERTZ_STRIPS equal strips across a Hertz ellipse (semi-axes a along the rolling direction, b across
     [m]): lateral positions [m] from its centre, half-lengths a sqrt(1 - y^2/b^2) [m] and peak pressures
@@ -248,7 +248,7 @@ def hertz_strips(semi_axis_a, semi_axis_b, normal_force, half, pressure, lateral
     return width
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def strip_wear(law_id, coefficients, region, side, diag_k, P, speed, distance, from_table, strip_start, strip_separation,
                table, virtual_penetration, scratch, bin_y0, bin_width, row, angle_row):
     """Spread one region's wear of one wheel over the profile bins strip by strip; returns the mass [kg],
@@ -368,7 +368,7 @@ def strip_wear(law_id, coefficients, region, side, diag_k, P, speed, distance, f
     return mass_total
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def accumulate(accumulator, x, s_prev, h, P, diag):
     """Add one sampling interval's wear of every wheel to its section's bins.
 

@@ -16,6 +16,10 @@ from numba import njit
 from railwear.contact._fastsim_kernels import fastsim
 from railwear.contact.creep import FASTSIM, LINEAR_SATURATED, POLACH
 
+# Kernels marked ``_nrt=False`` run without numba's reference counting: they allocate nothing, and the
+# count updates on every call and array view cost a quarter of the step loop's time (see
+# railwear.dynamics._kernels, docs/dynamics.md). Such a kernel may not allocate or assign slices.
+
 
 @njit(cache=True, inline="always")
 def kalker_linear(semi_axis_a, semi_axis_b, shear_modulus, c11, c22, c23):

@@ -23,6 +23,10 @@ from railwear.contact._kp_kernels import kp_region
 from railwear.contact.layout import (LEVEL_EXPONENTS, NO_PATCH_LOG, Q_ANGLE, Q_GAP, Q_NORMAL_GAP, Q_RADIUS,
                                      Q_RAIL_CURVATURE, Q_RAIL_Y, Q_WHEEL_CURVATURE, Q_WHEEL_Y, Q_X, Q_Y, Q_Z)
 
+# Kernels marked ``_nrt=False`` run without numba's reference counting: they allocate nothing, and the
+# count updates on every call and array view cost a quarter of the step loop's time (see
+# railwear.dynamics._kernels, docs/dynamics.md). Such a kernel may not allocate or assign slices.
+
 _BIG = 1e30
 
 #: Gap stored where a region has no rail beneath it [m]; its rail quantities are stored as 0. A finite

@@ -12,6 +12,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+# Kernels marked ``_nrt=False`` run without numba's reference counting: they allocate nothing, and the
+# count updates on every call and array view cost a quarter of the step loop's time (see
+# railwear.dynamics._kernels, docs/dynamics.md). Such a kernel may not allocate or assign slices.
+
 _E_OVER_4 = 4.0 / np.e
 _HALF_PI = 0.5 * np.pi
 

@@ -28,6 +28,10 @@ from railwear.wear.laws import (AR_DENSITY, AR_HARDNESS, AR_K_HIGH, AR_K_LOW, AR
                                 AR_V_HIGH, AR_V_LOW, LAW_ARCHARD, LAW_ENERGY, USFD_BREAKS, USFD_CATASTROPHIC,
                                 USFD_MILD_SLOPE, USFD_SEVERE)
 
+# Kernels marked ``_nrt=False`` run without numba's reference counting: they allocate nothing, and the
+# count updates on every call and array view cost a quarter of the step loop's time (see
+# railwear.dynamics._kernels, docs/dynamics.md). Such a kernel may not allocate or assign slices.
+
 _B1, _B2 = USFD_BREAKS
 _K1, _K2 = USFD_MILD_SLOPE, USFD_SEVERE
 _K3A, _K3B = USFD_CATASTROPHIC

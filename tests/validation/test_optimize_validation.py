@@ -48,7 +48,13 @@ def test_mileage_scatters_less_than_5_percent_along_s_y_at_s_x_1():
     with the first stage a quarter of the wear step: 2.3 % rms, 3.5 % at most, all on radial wear (before:
     16.6 % rms, two designs flanging to qR); six more designs between them gave 4.4 % rms, one flanging
     to qR late (841 000 km at s_y = 1.2). With the split flange steps (2026-12-25): 3.0 % rms, 5.0 % at
-    most, s_y = 10 ending on qR at 559 000 km. 5 % is the issue's bound."""
+    most, s_y = 10 ending on qR at 559 000 km. 5 % is the issue's bound.
+
+    The optimiser's default noise level must match that scatter (issue 14, item 6: lowered from 10 to 7 %
+    when the scatter fell from 15 % to 3 %): ln(1 + noise level) at least twice the rms, so that the
+    method does not chase the scatter (a difference of two evaluations scatters by sqrt(2) rms, and
+    twice the rms is 1.4 of that), and at most three times it, so that the level follows the scatter
+    down instead of hiding real gains."""
     case = Case.load("default")
     s_y = np.array([1.0, 1.45, 1.9, 2.8, 4.0, 7.0, 10.0])
     tasks = [evaluation_task(case, {"vehicle.primary_longitudinal_stiffness_kN_per_mm": 1.0,
@@ -61,6 +67,8 @@ def test_mileage_scatters_less_than_5_percent_along_s_y_at_s_x_1():
     print("s_y [kN/mm]:", s_y.tolist(), "mileage [km]:", [round(r["mileage_km"]) for r in records],
           "limits:", [r["limit_reached"] for r in records], f"scatter rms {rms:.3f}")
     assert rms < 0.05
+    noise = math.log1p(case.settings["optimize"]["noise_level"])
+    assert 2 * rms <= noise <= 3 * rms, (noise, rms)
 
 
 def test_optimum_moves_less_than_one_grid_step_when_the_seed_changes():

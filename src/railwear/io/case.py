@@ -219,8 +219,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
                               1e-4, 1.0),
         "min_step": Field(float, "-", 0.05, "stop when the step length falls below this fraction", 1e-7, 0.5),
         "max_step": Field(float, "-", 0.5, "largest step length, fraction of the ranges", 1e-4, 1.0),
-        "noise_level": Field(float, "-", 0.1, "relative mileage changes up to this are noise: no gradient, "
-                             "no accepted step (about twice the measured scatter)", 0.0, 1.0),
+        "noise_level": Field(float, "-", 0.07, "relative mileage changes up to this are noise: no gradient, "
+                             "no accepted step (two to three times the measured rms scatter of ln(mileage))",
+                             0.0, 1.0, reference="docs/optimize.md, 'The objective's noise': 3.0 % rms along "
+                                                 "s_y at s_x = 1 kN/mm (tests/validation/"
+                                                 "test_optimize_validation.py)"),
         "max_iterations": Field(int, "-", 8, "most gradient iterations", 1, 200),
         "max_evaluations": Field(int, "-", 40, "most mileage evaluations of the optimisation (map excluded)",
                                  1, 10000),

@@ -22,8 +22,8 @@ def test_mileage_is_smooth_and_monotone_along_s_x():
     (as the seed found), and the scatter about a smooth curve (a cubic through the seven points) is
     smaller than the change over any one step, so that a forward difference has the trend's sign.
     Measured (2026-12-14, ROS2): steps of 0.13 to 0.79 in ln(mileage), scatter 0.025 rms and 0.049 at
-    most (RK4, 2026-12-13: 0.16-0.87, 0.06 and 0.12); the method's noise level of 10 % (0.095) was set at
-    the RK4 scatter and is kept for the larger scatter over s_y at s_x = 1."""
+    most (RK4, 2026-12-13: 0.16-0.87, 0.06 and 0.12). The method's noise level was 10 % (0.095) from the
+    RK4 scatter until 2026-12-25 and is 7 % since, matched to the scatter over s_y (the test below)."""
     case = Case.load("default")
     s_x = np.arange(1.0, 4.01, 0.5)
     tasks = []

@@ -326,3 +326,35 @@ def test_a_checkpoint_of_the_spatial_model_names_its_vertical_irregularities(tmp
         lateral = MileagePrediction(line=line, irregularity=track, max_stages=1, workers=1, **COARSE_TABLES)
         fingerprints.append(lateral._fingerprint(*lateral._inputs()))
     assert fingerprints[0] == fingerprints[1]
+
+
+def test_a_flange_wear_step_bounds_the_stage_by_the_flanges_removal_depth():
+    """With ``flange_wear_step`` a stage has the passes that take that depth off the flange bins (beyond
+    each new wheel's flange root) or the wear step off any bin, whichever are fewer; without it, the same
+    pass on an R450 curve would take more than twice that off the leading outer wheel's flange, so the
+    bound acts. The depths per pass are the loop's own (`railwear.wear.removal.remove` of one pass's wear
+    on the stage's profiles), so the passes agree to round-off."""
+    from railwear.contact.geometry import flange_split
+    from railwear.io.case import Case
+    from railwear.wear.removal import remove
+
+    line = curve_line(450.0, 0.09, V70, curve_length=200, transition_length=40, lead_in=30)
+    options = dict(line=line, max_stages=1, workers=1, chunks=1, wear_step=0.5e-3, first_stage_fraction=1.0,
+                   **COARSE_TABLES)
+    plain = MileagePrediction(**options).run()
+    bounded = MileagePrediction(flange_wear_step=0.05e-3, **options).run()
+    np.testing.assert_array_equal(plain.wear_per_pass[0], bounded.wear_per_pass[0])  # the same first pass
+    per_wheel = plain.wear_per_pass[0].sum(axis=0)
+    flange, anywhere = 0.0, 0.0  # largest removal depth of one pass [m]
+    for k, new in enumerate(plain.profiles[0]):
+        depth = remove(new, plain.bins, per_wheel[k], 0.46).depth_per_bin
+        flange = max(flange, depth[plain.bins.centres < flange_split(new)].max())
+        anywhere = max(anywhere, depth.max())
+    assert plain.passes[0] == pytest.approx(0.5e-3 / anywhere, rel=1e-12)
+    assert flange * plain.passes[0] > 2 * 0.05e-3  # the whole step would overshoot the flange's
+    assert bounded.passes[0] == pytest.approx(0.05e-3 / flange, rel=1e-12)
+    for bad in (0.0, 0.6e-3):
+        with pytest.raises(ConfigError, match="flange_wear_step"):
+            MileagePrediction(line=line, flange_wear_step=bad).run()
+    assert Case.load("default", ["wear.flange_wear_step_mm=0.05"]).mileage_prediction().flange_wear_step == 0.05e-3
+    assert Case.load("default").mileage_prediction().flange_wear_step is None

@@ -177,6 +177,11 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                       "rate_change_max is set (1: a whole step first)", 0.01, 1.0,
                                       reference="starting step size: Hairer, Norsett & Wanner, Solving ODEs I "
                                       "(1993), sec. II.4"),
+        "flange_wear_step_mm": Field(float, "mm", None, "largest removal depth per stage on the flange (the "
+                                     "bins beyond each new wheel's flange root), at most wear_step_mm "
+                                     "(default: the wear step alone)", 0.01, 5.0,
+                                     reference="explicit step bounded by the fastest component: Hairer & "
+                                     "Wanner, Solving ODEs II (1996), sec. IV.1"),
         "max_stages": Field(int, "-", 80, "most stages kept before giving up", 1, 500),
         "section_length_max_m": Field(float, "m", None, "simulate at most this length of every straight and "
                                       "curve, wear weighted by length (default: the whole line)", 100.0, 1e5),
@@ -849,7 +854,9 @@ class Case:
                                  normal_model=self.normal_model(), start_wheels=self.start_wheels(),
                                  wear_distribution=w["distribution"], smoothing_length=w["smoothing_mm"] * 1e-3,
                                  rate_change_max=w["rate_change_max"] or None,
-                                 first_stage_fraction=w["first_stage_fraction"], **extra)
+                                 first_stage_fraction=w["first_stage_fraction"],
+                                 flange_wear_step=None if w["flange_wear_step_mm"] is None else
+                                 w["flange_wear_step_mm"] * 1e-3, **extra)
 
     def design_variables(self) -> list:
         """The [optimize] variables as `railwear.optimize.study.DesignVariable`: known numeric keys,

@@ -36,7 +36,7 @@ from typing import Sequence
 
 import numpy as np
 
-from railwear.contact.geometry import WheelRailPair
+from railwear.contact.geometry import WheelRailPair, flange_split
 from railwear.contact.table import (DEFAULT_NORMAL_MODEL, DEFAULT_PSI_STEP, DEFAULT_Y_STEP, ContactTable,
                                     check_normal_model)
 from railwear.contact.creep import DEFAULT_CREEP_MODEL, creep_model
@@ -488,6 +488,17 @@ class MileagePrediction:
         The first stage's largest removal depth as a share of ``wear_step`` [-], in (0, 1]
         (`FIRST_STAGE_FRACTION`); 1: a whole wear step from the start profiles, as before 2026-12-24. The
         stages after it grow by at most `STAGE_GROWTH_MAX` each while ``rate_change_max`` is set.
+    flange_wear_step : float or None
+        Largest removal depth per stage on the flange [m], the bins on the flange side of each new wheel's
+        flange root (`railwear.contact.geometry.flange_split`), at most ``wear_step``; None (default): the
+        wear step alone. For the stiff part of the wear loop, the leading outer wheel's flange face: on the
+        default case its wear jumps 10-40-fold for a stage and falls back once some hundredths of a
+        millimetre of the face have worn, so a stage of the tread's 0.5 mm overshoots it, and the mileage
+        grows as the step shrinks. An explicit method's step is bounded by its fastest component (Hairer &
+        Wanner, Solving Ordinary Differential Equations II, 1996, sec. IV.1). Measured on the default
+        case (docs/validation.md, "A flange wear step"): without it the face reaches qR at 23 513 km; with
+        0.025 and 0.0125 mm the profiles at 47 945 km agree to 0.114 mm, 3.3 mm of qR margin left, in 108
+        and 212 stages (the default: 14).
     """
 
     vehicle: Vehicle | None = None
@@ -515,6 +526,7 @@ class MileagePrediction:
     smoothing_length: float = DEFAULT_SMOOTHING_LENGTH
     rate_change_max: float | None = RATE_CHANGE_MAX
     first_stage_fraction: float = FIRST_STAGE_FRACTION
+    flange_wear_step: float | None = None
 
     def _inputs(self):
         vehicle = self.vehicle or manchester_benchmark_vehicle1()
@@ -536,6 +548,9 @@ class MileagePrediction:
             raise ConfigError(f"smoothing_length={self.smoothing_length!r} m is outside the allowed 0..10 mm")
         if not 1e-5 <= self.wear_step <= 5e-3:
             raise ConfigError(f"wear_step={self.wear_step!r} m is outside the allowed 0.01..5 mm")
+        if self.flange_wear_step is not None and not 1e-5 <= self.flange_wear_step <= self.wear_step:
+            raise ConfigError(f"flange_wear_step={self.flange_wear_step * 1e3:g} mm is not allowed: give 0.01 mm up "
+                              f"to the wear step ({self.wear_step * 1e3:g} mm), or None for the wear step alone")
         if self.rate_change_max is not None and not (np.isfinite(self.rate_change_max)
                                                      and self.rate_change_max > 1):
             raise ConfigError(f"rate_change_max={self.rate_change_max!r} is not allowed: give a factor > 1, or None "
@@ -584,6 +599,7 @@ class MileagePrediction:
                            "normal_model": self.normal_model, "distance_max": self.distance_max,
                            "wear_distribution": self.wear_distribution, "smoothing": self.smoothing_length,
                            "first_stage": self.first_stage_fraction,
+                           **({} if self.flange_wear_step is None else {"flange_step": self.flange_wear_step}),
                            "start_wheels": None if self.start_wheels is None else
                            [hashlib.sha1(np.concatenate([p.y, p.z]).tobytes()).hexdigest() for p in self.start_wheels],
                            "irregularity": None if self.irregularity is None else
@@ -683,6 +699,8 @@ class MileagePrediction:
         lo = min(p.y_range[0] for p in start + reference[:2])
         hi = max(p.y_range[1] for p in start + reference[:2])
         bins = Bins.covering(lo, hi, self.bin_width)
+        flange_bins = (None if self.flange_wear_step is None else  # the bins of `flange_wear_step`
+                       [bins.centres < flange_split(reference[k]) for k in range(8)])
         if self.section_length_max is None:
             line, weights = self.line, np.ones(len(self.line.sections))
         else:
@@ -785,6 +803,11 @@ class MileagePrediction:
             if depth <= 0:
                 raise RailwearError("no wear on any wheel in one pass of the line: check the wear law and line")
             n_pass = self.wear_step / depth
+            if self.flange_wear_step is not None:  # the flange's own, smaller step (`flange_wear_step`)
+                flange_depth = max(float(r.depth_per_bin[flange_bins[k]].max(initial=0.0))
+                                   for k, r in enumerate(trial))
+                if flange_depth > 0:
+                    n_pass = min(n_pass, self.flange_wear_step / flange_depth)
             if not passes and retake is None:  # the start profiles change fastest (`FIRST_STAGE_FRACTION`)
                 n_pass *= self.first_stage_fraction
             if retake is not None:

@@ -497,8 +497,8 @@ class MileagePrediction:
         grows as the step shrinks. An explicit method's step is bounded by its fastest component (Hairer &
         Wanner, Solving Ordinary Differential Equations II, 1996, sec. IV.1). Measured on the default
         case (docs/validation.md, "A flange wear step"): without it the face reaches qR at 23 513 km; with
-        0.025 and 0.0125 mm the profiles at 47 945 km agree to 0.114 mm, 3.3 mm of qR margin left, in 108
-        and 212 stages (the default: 14).
+        0.025 and 0.0125 mm the profiles at 47 945 km agree to 0.114 mm (at 56 010 km to 0.227 mm), 3.3 mm
+        of qR margin left at 47 945 km, in 108 and 212 stages (the default: 14).
     """
 
     vehicle: Vehicle | None = None

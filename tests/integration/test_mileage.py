@@ -123,6 +123,38 @@ def test_resuming_a_finished_run_does_not_run_past_its_limit(tmp_path):
     assert again.mileage == pytest.approx(first.mileage) and again.limit_reached == first.limit_reached
 
 
+def test_a_run_to_a_distance_is_carried_on_in_its_folder_to_a_further_distance(tmp_path):
+    """``distance_max`` only cuts the last stage, so a run to a distance resumes from its checkpoint with a
+    larger one (or to the limit) without repeating its stages; a smaller one than the folder holds is an
+    error, and a checkpoint whose fingerprint held the distance (before 2026-12-25) still resumes."""
+    line = straight_line(300.0, V70)
+    kwargs = {"line": line, "max_stages": 6, "workers": 1, "folder": tmp_path, **COARSE_TABLES}
+    near = MileagePrediction(distance_max=20e3, **kwargs).run()
+    assert near.success and near.stage_distance[-1] == pytest.approx(20e3, rel=1e-12)
+    state = json.loads((tmp_path / "checkpoint.json").read_text())
+    far = MileagePrediction(distance_max=60e3, **kwargs).run()
+    assert far.stage_distance[-1] == pytest.approx(60e3, rel=1e-12)
+    n = len(near.stage_distance)
+    # the stages up to 20 km are the first run's, read back, not run again (their profiles to round-off
+    # of the checkpoint's float64, i.e. exactly)
+    np.testing.assert_array_equal(far.stage_distance[:n], near.stage_distance)
+    np.testing.assert_array_equal(far.profiles[n - 1][1].z, near.profiles[-1][1].z)
+    assert len(far.stage_distance) > n
+    with pytest.raises(ConfigError, match=r"distance_max=10 km: .* already holds stages to 60 km"):
+        MileagePrediction(distance_max=10e3, **kwargs).run()
+    # a checkpoint of the old fingerprint (distance included) resumes as before
+    legacy = MileagePrediction(distance_max=20e3, **{**kwargs, "folder": tmp_path / "legacy"})
+    (tmp_path / "legacy").mkdir()
+    for path in tmp_path.glob("checkpoint_stage_*.npz"):
+        if int(path.stem[-3:]) <= state["stages"]:
+            (tmp_path / "legacy" / path.name).write_bytes(path.read_bytes())
+    state["fingerprint"] = legacy._fingerprint(*legacy._inputs(), legacy=True)
+    assert state["fingerprint"] != legacy._fingerprint(*legacy._inputs())
+    (tmp_path / "legacy" / "checkpoint.json").write_text(json.dumps(state))
+    again = legacy.run()
+    np.testing.assert_array_equal(again.stage_distance, near.stage_distance)
+
+
 def test_bad_inputs_give_clear_errors():
     with pytest.raises(ConfigError, match="length"):
         Line("x", "test", [Section("straight", 0.0, speed=V70)])

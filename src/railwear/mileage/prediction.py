@@ -471,7 +471,9 @@ class MileagePrediction:
         profiles, so a worn start has used part of its wear budget.
     distance_max : float, optional
         Stop at this distance [m] (the last stage shortened to end on it), e.g. to predict the profiles
-        at the distance of a measurement; None: run to a wear limit.
+        at the distance of a measurement; None: run to a wear limit. Not part of the checkpoint's
+        fingerprint: a run started again in its folder with a larger distance, or None, carries on from
+        its last stage; one with a smaller distance than the folder holds is a ConfigError.
     wear_distribution : {"strips", "ellipse"}
         How each patch's wear is laid on the profile bins (:class:`railwear.wear.accumulation.WearAccumulator`):
         strip by strip of the patch (default) or the seed's ellipse around the contact point.
@@ -589,14 +591,18 @@ class MileagePrediction:
         if problems:
             raise ConfigError("start_wheels: " + "; ".join(problems))
 
-    def _fingerprint(self, vehicle, law) -> str:
+    def _fingerprint(self, vehicle, law, legacy: bool = False) -> str:
+        """sha1 of every input that shapes the stages. ``distance_max`` only cuts the last stage, so it is
+        left out: a run to a distance can be carried on in its folder to a further one or to the limit. A
+        checkpoint written before 2026-12-25 holds it (``legacy=True`` gives that fingerprint)."""
         text = json.dumps({"pair": self.pair.describe(), "line": [list(map(str, s)) for s in self.line.spans()],
                            "vehicle": repr(vehicle), "law": repr(law), "step": self.wear_step, "bins": self.bin_width,
                            "limits": repr(self.limits),
                            "chunks": self.chunks or DEFAULT_CHUNKS, "section_length_max": self.section_length_max,
                            "table": [self.table_y_step, self.table_psi_step], "method": self.method,
                            "creep_model": creep_model(self.creep_model).describe(),
-                           "normal_model": self.normal_model, "distance_max": self.distance_max,
+                           "normal_model": self.normal_model,
+                           **({"distance_max": self.distance_max} if legacy else {}),
                            "wear_distribution": self.wear_distribution, "smoothing": self.smoothing_length,
                            "first_stage": self.first_stage_fraction,
                            **({} if self.flange_wear_step is None else {"flange_step": self.flange_wear_step}),
@@ -716,7 +722,11 @@ class MileagePrediction:
         measures.append([self._measures(wheels[k], reference[k]) for k in range(8)])
         folder = Path(self.folder) if self.folder else None
         fingerprint = self._fingerprint(vehicle, law)
-        resumed = self._resume(folder, fingerprint) if folder else None
+        resumed = self._resume(folder, (fingerprint, self._fingerprint(vehicle, law, legacy=True))) if folder else None
+        if resumed and self.distance_max is not None and resumed[0][-1] > self.distance_max * (1 + 1e-12):
+            raise ConfigError(f"distance_max={self.distance_max / 1e3:g} km: {folder} already holds stages to "
+                              f"{resumed[0][-1] / 1e3:g} km; ask for a distance beyond that, or use another "
+                              "results folder")
         if resumed:
             (stage_distance, profiles, wear_list, passes, measures, timing, mass_errors, stage_depths,
              safety_list) = resumed
@@ -920,12 +930,13 @@ class MileagePrediction:
         tmp.write_text(json.dumps(state), encoding="utf-8")
         tmp.replace(folder / "checkpoint.json")  # atomic: a kill never leaves a half-written checkpoint
 
-    def _resume(self, folder: Path, fingerprint):
+    def _resume(self, folder: Path, fingerprints):
+        """The stages checkpointed in ``folder``, or None; its fingerprint must be one of ``fingerprints``."""
         path = folder / "checkpoint.json"
         if not path.is_file():
             return None
         state = json.loads(path.read_text(encoding="utf-8"))
-        if state.get("fingerprint") != fingerprint:
+        if state.get("fingerprint") not in fingerprints:
             raise ConfigError(f"{folder} holds a checkpoint of other inputs; use another results folder or "
                               "delete checkpoint.json to start again")
         template = [self.pair.wheel_right, self.pair.wheel_left] * 4

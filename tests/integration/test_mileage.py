@@ -142,17 +142,21 @@ def test_a_run_to_a_distance_is_carried_on_in_its_folder_to_a_further_distance(t
     assert len(far.stage_distance) > n
     with pytest.raises(ConfigError, match=r"distance_max=10 km: .* already holds stages to 60 km"):
         MileagePrediction(distance_max=10e3, **kwargs).run()
-    # a checkpoint of the old fingerprint (distance included) resumes as before
-    legacy = MileagePrediction(distance_max=20e3, **{**kwargs, "folder": tmp_path / "legacy"})
-    (tmp_path / "legacy").mkdir()
-    for path in tmp_path.glob("checkpoint_stage_*.npz"):
-        if int(path.stem[-3:]) <= state["stages"]:
-            (tmp_path / "legacy" / path.name).write_bytes(path.read_bytes())
-    state["fingerprint"] = legacy._fingerprint(*legacy._inputs(), legacy=True)
-    assert state["fingerprint"] != legacy._fingerprint(*legacy._inputs())
-    (tmp_path / "legacy" / "checkpoint.json").write_text(json.dumps(state))
-    again = legacy.run()
-    np.testing.assert_array_equal(again.stage_distance, near.stage_distance)
+    # a checkpoint of the old fingerprint (with the distance it was run to) resumes, to the same distance
+    # or carried on to a further one
+    for distance in (20e3, 60e3):
+        folder = tmp_path / f"legacy {distance:.0f}"
+        legacy = MileagePrediction(distance_max=distance, **{**kwargs, "folder": folder})
+        folder.mkdir()
+        for path in tmp_path.glob("checkpoint_stage_*.npz"):
+            if int(path.stem[-3:]) <= state["stages"]:
+                (folder / path.name).write_bytes(path.read_bytes())
+        state["fingerprint"] = legacy._fingerprint(*legacy._inputs(), legacy=True, distance=20e3)
+        assert state["fingerprint"] != legacy._fingerprint(*legacy._inputs())
+        (folder / "checkpoint.json").write_text(json.dumps(state))
+        again = legacy.run()
+        np.testing.assert_array_equal(again.stage_distance[:n], near.stage_distance)
+        assert again.stage_distance[-1] == pytest.approx(distance, rel=1e-12)
 
 
 def test_bad_inputs_give_clear_errors():

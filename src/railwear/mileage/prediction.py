@@ -591,10 +591,11 @@ class MileagePrediction:
         if problems:
             raise ConfigError("start_wheels: " + "; ".join(problems))
 
-    def _fingerprint(self, vehicle, law, legacy: bool = False) -> str:
+    def _fingerprint(self, vehicle, law, legacy: bool = False, distance: float | None = None) -> str:
         """sha1 of every input that shapes the stages. ``distance_max`` only cuts the last stage, so it is
         left out: a run to a distance can be carried on in its folder to a further one or to the limit. A
-        checkpoint written before 2026-12-25 holds it (``legacy=True`` gives that fingerprint)."""
+        checkpoint written before 2026-12-25 holds it: ``legacy=True`` gives that fingerprint, written with
+        ``distance`` [m] (or None) as its distance_max."""
         text = json.dumps({"pair": self.pair.describe(), "line": [list(map(str, s)) for s in self.line.spans()],
                            "vehicle": repr(vehicle), "law": repr(law), "step": self.wear_step, "bins": self.bin_width,
                            "limits": repr(self.limits),
@@ -602,7 +603,7 @@ class MileagePrediction:
                            "table": [self.table_y_step, self.table_psi_step], "method": self.method,
                            "creep_model": creep_model(self.creep_model).describe(),
                            "normal_model": self.normal_model,
-                           **({"distance_max": self.distance_max} if legacy else {}),
+                           **({"distance_max": distance} if legacy else {}),
                            "wear_distribution": self.wear_distribution, "smoothing": self.smoothing_length,
                            "first_stage": self.first_stage_fraction,
                            **({} if self.flange_wear_step is None else {"flange_step": self.flange_wear_step}),
@@ -722,7 +723,8 @@ class MileagePrediction:
         measures.append([self._measures(wheels[k], reference[k]) for k in range(8)])
         folder = Path(self.folder) if self.folder else None
         fingerprint = self._fingerprint(vehicle, law)
-        resumed = self._resume(folder, (fingerprint, self._fingerprint(vehicle, law, legacy=True))) if folder else None
+        resumed = (self._resume(folder, fingerprint, lambda d: self._fingerprint(vehicle, law, True, d))
+                   if folder else None)
         if resumed and self.distance_max is not None and resumed[0][-1] > self.distance_max * (1 + 1e-12):
             raise ConfigError(f"distance_max={self.distance_max / 1e3:g} km: {folder} already holds stages to "
                               f"{resumed[0][-1] / 1e3:g} km; ask for a distance beyond that, or use another "
@@ -930,13 +932,18 @@ class MileagePrediction:
         tmp.write_text(json.dumps(state), encoding="utf-8")
         tmp.replace(folder / "checkpoint.json")  # atomic: a kill never leaves a half-written checkpoint
 
-    def _resume(self, folder: Path, fingerprints):
-        """The stages checkpointed in ``folder``, or None; its fingerprint must be one of ``fingerprints``."""
+    def _resume(self, folder: Path, fingerprint, legacy):
+        """The stages checkpointed in ``folder``, or None. Its fingerprint must be ``fingerprint`` or, for a
+        checkpoint written before 2026-12-25, ``legacy(distance_max)`` with the distance it was run to: this
+        run's, none, or that of its last stage (a run that ended on its distance)."""
         path = folder / "checkpoint.json"
         if not path.is_file():
             return None
         state = json.loads(path.read_text(encoding="utf-8"))
-        if state.get("fingerprint") not in fingerprints:
+        stored = state.get("fingerprint")
+        last = state["distance"][-1]  # a distance in metres to the millimetre, as asked for, up to round-off
+        if stored != fingerprint and stored not in {legacy(d) for d in (self.distance_max, None, last,
+                                                                        round(last, 3))}:
             raise ConfigError(f"{folder} holds a checkpoint of other inputs; use another results folder or "
                               "delete checkpoint.json to start again")
         template = [self.pair.wheel_right, self.pair.wheel_left] * 4

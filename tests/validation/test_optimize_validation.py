@@ -1,6 +1,6 @@
 """Slow validations of the default optimisation (``make validate``): the objective is smooth enough for
-gradients along a line in (s_x, s_y), and the optimum does not move by more than one map grid step when
-the irregularity seed changes."""
+gradients along a line in (s_x, s_y), and the optimum found with one irregularity seed is as good as the
+other seed's under it."""
 
 from __future__ import annotations
 
@@ -71,18 +71,49 @@ def test_mileage_scatters_less_than_5_percent_along_s_y_at_s_x_1():
     assert 2 * rms <= noise <= 3 * rms, (noise, rms)
 
 
-def test_optimum_moves_less_than_one_grid_step_when_the_seed_changes():
-    """Seeds 1 and 2 of the irregularities: the optimum may differ, but by less than one step of the
-    default 4-point map (3 kN/mm), the resolution at which the study reports it."""
-    optima = []
+def test_the_optimum_of_one_seed_is_as_good_as_the_others_under_it():
+    """Seeds 1 and 2 of the irregularities: what the study recommends must not depend on the seed.
+
+    s_x, the variable that decides (from the start, 4 / 4 kN/mm, to s_x = 1 the mileage grew 29 and 35
+    times for the two seeds in session 19), must come out within one step of the default 4-point map
+    (3 kN/mm) for both seeds.
+
+    s_y is not asked to stay put: where the mileage along s_x = 1 kN/mm is flat within its scatter
+    (3 % rms, the test above), its optimum is not identifiable, and the seeds put it at 4.04 and 9.69
+    kN/mm (session 19).
+
+    What is asked is the cost of the seed: each seed's optimum, evaluated under the other seed, must
+    give a mileage within the optimiser's noise level of that seed's own optimum. That is
+    ln(M_b(x_b)) - ln(M_b(x_a)) <= ln(1 + noise level). The noise level is the difference the method
+    treats as indistinguishable from the scatter: a design within it is as good as the optimum, as far
+    as the study can tell. Until 2026-12-25 the test asked s_y to stay within a map step too.
+
+    Measured (2026-12-25, session 21, 19 min 32 s): seed 1's optimum loses 0.9 % under seed 2, but seed
+    2's loses 16 % under seed 1 (ln ratio 0.175 against 0.068): seed 2 is flat along s_y, seed 1 is not.
+    It fails: an optimum of one realisation of the irregularities does not carry to another
+    (docs/optimize.md, Validation)."""
+    optima, cases, results = [], [], []
     for seed in (1, 2):
         case = Case.load("default", [f"irregularity.seed={seed}"])
         result = StiffnessOptimization(case, map_points=0).run()
-        optima.append([result.optimum["values"][v.path] for v in case.design_variables()])
-        print(f"seed {seed}: optimum {optima[-1]} kN/mm, gain {result.gain:.2f}, {result.summary()['evaluations']} "
-              "evaluations")
+        cases.append(case)
+        results.append(result)
+        optima.append({v.path: result.optimum["values"][v.path] for v in case.design_variables()})
+        print(f"seed {seed}: optimum {list(optima[-1].values())} kN/mm, {result.optimum['mileage_km']:.0f} km, "
+              f"gain {result.gain:.2f}, {result.summary()['evaluations']} evaluations")
     grid_step = (10.0 - 1.0) / (4 - 1)
-    assert np.all(np.abs(np.subtract(*optima)) < grid_step)
+    s_x = "vehicle.primary_longitudinal_stiffness_kN_per_mm"
+    assert abs(optima[0][s_x] - optima[1][s_x]) < grid_step
+    tasks = [evaluation_task(cases[1], optima[0]), evaluation_task(cases[0], optima[1])]
+    with LocalExecutor() as executor:
+        crossed = executor.map(evaluate_design, tasks)
+    noise = math.log1p(cases[0].settings["optimize"]["noise_level"])
+    for own, other, seed in ((results[1], crossed[0], 2), (results[0], crossed[1], 1)):
+        assert other["feasible"], other["reason"]
+        loss = math.log(own.optimum["mileage_km"]) - math.log(other["mileage_km"])
+        print(f"seed {seed}: its optimum {own.optimum['mileage_km']:.0f} km, the other seed's optimum "
+              f"{other['mileage_km']:.0f} km, ln ratio {loss:.3f} (noise level {noise:.3f})")
+        assert loss <= noise
 
 
 def test_condensed_line_gives_the_mileage_of_the_whole_line():

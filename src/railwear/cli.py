@@ -411,8 +411,11 @@ def stability(case_file, out_dir, as_json, overrides):
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results/mileage", show_default=True,
               help="Results folder (also the checkpoint: a run started again there resumes).")
 @click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
+@click.option("--distance", "distance_km", type=click.FloatRange(min=0.0, min_open=True), default=None,
+              help="Stop at this distance [km], the last stage cut to end on it (e.g. a measured wheel's); run "
+                   "again in the same --out with a larger distance, or without it, to carry on.")
 @_case_options
-def mileage(case_file, out_dir, workers, as_json, overrides):
+def mileage(case_file, out_dir, workers, distance_km, as_json, overrides):
     """Wear the wheels stage by stage along the case's line until a wear limit: the mileage."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
@@ -432,7 +435,9 @@ def mileage(case_file, out_dir, workers, as_json, overrides):
             bar.update(task, completed=min(fraction, 1.0),
                        description=f"stage {stage}: {fraction * 100:.0f} % of the nearest wear limit")
 
-        result = case.mileage_prediction(workers=workers, folder=folder, progress=progress).run()
+        prediction = case.mileage_prediction(workers=workers, folder=folder, progress=progress)
+        prediction.distance_max = None if distance_km is None else distance_km * 1e3
+        result = prediction.run()
     files = result.save(folder)
     report = _finish(folder, "mileage", clock, case)
     summary = dict(result.summary(), results_folder=str(folder), files=[p.name for p in files], report=str(report))

@@ -170,17 +170,41 @@ def test_bad_inputs_give_clear_errors():
         MileagePrediction(line=straight_line(100.0, V70), wear_step=0.1).run()
 
 
+def _short_case(tmp_path, max_stages: int, radial_wear_mm: float):
+    """The default case on a 300 m straight, wear step 1 mm, with ``max_stages`` and the radial-wear limit
+    ``radial_wear_mm`` [mm]: a case file in ``tmp_path``."""
+    case = tmp_path / "short.toml"
+    default = data.path("cases/default.toml").read_text()
+    case.write_text(default.replace('file = "../lines/default_line.csv"',
+                                    'sections = [{kind = "straight", length_m = 300.0, speed_kmh = 70.0}]')
+                    .replace("max_stages = 80", f"max_stages = {max_stages}")
+                    .replace("wear_step_mm = 0.5", "wear_step_mm = 1.0")
+                    .replace("radial_tread_wear_mm = 5.0", f"radial_tread_wear_mm = {radial_wear_mm}"))
+    return case
+
+
+def test_mileage_cli_distance_stops_there_and_a_larger_one_carries_on(tmp_path, capsys):
+    """``railwear mileage --distance KM`` ends on that distance (a success: exit 0); run again in its folder
+    with a larger distance it goes on from the first run's stages; a distance of 0 is refused by name."""
+    case = _short_case(tmp_path, max_stages=6, radial_wear_mm=5.0)
+    args = ["mileage", str(case), "--out", str(tmp_path / "m"), "--json", "--workers", "1"]
+    assert main(args + ["--distance", "20"]) == 0
+    near = json.loads(capsys.readouterr().out)
+    assert near["stage_distance_km"][-1] == pytest.approx(20.0, rel=1e-12) and near["mileage_km"] is None
+    assert main(args + ["--distance", "50"]) == 0
+    far = json.loads(capsys.readouterr().out)
+    assert far["stage_distance_km"][-1] == pytest.approx(50.0, rel=1e-12)
+    assert far["stage_distance_km"][:len(near["stage_distance_km"])] == near["stage_distance_km"]
+    assert main(args + ["--distance", "0"]) != 0
+    assert "--distance" in capsys.readouterr().err
+
+
 def test_mileage_cli_json(tmp_path, capsys, check_csv_style):
     """One stage of a 300 m straight, 1 mm deep, with a 0.1 mm radial-wear limit: the limit is reached inside
     the stage, and the JSON gives the mileage, the limit, and every wheel's measures there, interpolated
     linearly between the stage's start (new wheels) and its end. (On this straight the hollow forms about
     9 mm flange-side of the measuring circle: a 0.5 mm stage leaves 0.03-0.07 mm of radial wear there.)"""
-    case = tmp_path / "short.toml"
-    default = data.path("cases/default.toml").read_text()
-    case.write_text(default.replace('file = "../lines/default_line.csv"',
-                                    'sections = [{kind = "straight", length_m = 300.0, speed_kmh = 70.0}]')
-                    .replace("max_stages = 80", "max_stages = 1").replace("wear_step_mm = 0.5", "wear_step_mm = 1.0")
-                    .replace("radial_tread_wear_mm = 5.0", "radial_tread_wear_mm = 0.1"))
+    case = _short_case(tmp_path, max_stages=1, radial_wear_mm=0.1)
     code = main(["mileage", str(case), "--out", str(tmp_path / "m"), "--json", "--workers", "1"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0  # a limit reached: success

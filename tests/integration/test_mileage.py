@@ -12,7 +12,7 @@ from railwear import data
 from railwear.cli import main
 from railwear.errors import ConfigError
 from railwear.mileage.limits import WearLimits
-from railwear.mileage.prediction import MileagePrediction
+from railwear.mileage.prediction import STAGE_GROWTH_MAX, MileagePrediction
 from railwear.track.line import Line, Section, curve_line, straight_line
 
 V70 = 70 / 3.6
@@ -157,6 +157,27 @@ def test_a_run_to_a_distance_is_carried_on_in_its_folder_to_a_further_distance(t
         again = legacy.run()
         np.testing.assert_array_equal(again.stage_distance[:n], near.stage_distance)
         assert again.stage_distance[-1] == pytest.approx(distance, rel=1e-12)
+
+
+def test_the_run_carried_on_from_a_distance_grows_from_the_stage_as_planned_not_as_cut(tmp_path):
+    """A stage cut to end on ``distance_max`` is short; the run carried on from it grows from the passes
+    the stage would have had, so the carried-on run's stages are as long as an uninterrupted run's. Until
+    2026-12-25 they grew from the cut stage, by at most ``STAGE_GROWTH_MAX`` each: after a cut to 10 km the
+    default case ran 0.5, 1, 2, 4, 8 and 16 passes before its stages were whole again."""
+    kwargs = {"line": curve_line(450.0, 0.09, V70, curve_length=200, transition_length=40, lead_in=30),
+              "workers": 1, **COARSE_TABLES}
+    whole = MileagePrediction(max_stages=2, **kwargs).run()
+    assert whole.passes[1] == pytest.approx(STAGE_GROWTH_MAX * whole.passes[0])  # the growth bound binds
+    cut = whole.stage_distance[1] + 10e3  # 10 km into the second stage, about 30 of its 1 200 passes
+    MileagePrediction(max_stages=3, distance_max=cut, folder=tmp_path, **kwargs).run()
+    carried = MileagePrediction(max_stages=3, folder=tmp_path, **kwargs).run()
+    assert carried.stage_distance[2] == pytest.approx(cut, rel=1e-12)
+    assert carried.passes[1] < 0.1 * whole.passes[1]
+    state = json.loads((tmp_path / "checkpoint.json").read_text())
+    planned = state.get("passes_before_cut", state["passes"])
+    assert planned[1] == whole.passes[1]  # the cut stage as the uninterrupted run has it
+    # the stage after the cut is bounded by the planned stage, not by the cut one (58.8 passes before)
+    assert STAGE_GROWTH_MAX * carried.passes[1] < carried.passes[2] <= STAGE_GROWTH_MAX * whole.passes[1]
 
 
 def test_bad_inputs_give_clear_errors():

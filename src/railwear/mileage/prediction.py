@@ -473,7 +473,8 @@ class MileagePrediction:
         Stop at this distance [m] (the last stage shortened to end on it), e.g. to predict the profiles
         at the distance of a measurement; None: run to a wear limit. Not part of the checkpoint's
         fingerprint: a run started again in its folder with a larger distance, or None, carries on from
-        its last stage; one with a smaller distance than the folder holds is a ConfigError.
+        its last stage; one with a smaller distance than the folder holds is a ConfigError. The stage
+        after the cut grows from the passes the cut stage would have had (`STAGE_GROWTH_MAX`).
     wear_distribution : {"strips", "ellipse"}
         How each patch's wear is laid on the profile bins (:class:`railwear.wear.accumulation.WearAccumulator`):
         strip by strip of the patch (default) or the seed's ellipse around the contact point.
@@ -719,6 +720,7 @@ class MileagePrediction:
         radius = [self.pair.wheel_radius_right, self.pair.wheel_radius_left] * 4
         stage_distance, profiles, wear_list, passes, measures, timing, mass_errors = [0.0], [wheels], [], [], [], [], []
         stage_depths = []  # largest removal depth of each stage [m]
+        uncut = []         # passes of each stage before a cut to end on `distance_max`: the next stage grows from them
         safety_list = []   # running-safety maxima of each stage's pass (`stage_safety`)
         measures.append([self._measures(wheels[k], reference[k]) for k in range(8)])
         folder = Path(self.folder) if self.folder else None
@@ -731,7 +733,7 @@ class MileagePrediction:
                               "results folder")
         if resumed:
             (stage_distance, profiles, wear_list, passes, measures, timing, mass_errors, stage_depths,
-             safety_list) = resumed
+             safety_list, uncut) = resumed
             wheels = profiles[-1]
         reach = vehicle.bogie_semi_spacing + vehicle.wheelbase_semi
         chunks = self._chunks(line)
@@ -794,7 +796,7 @@ class MileagePrediction:
                     retake = (wear_list[-1], passes[-1] / 2, discarded["tables"] + t1 - t0,
                               discarded["dynamics"] + t2 - t1, safety_list[-1])
                     for history in (stage_distance, profiles, measures, wear_list, passes, timing, mass_errors,
-                                    stage_depths, safety_list):
+                                    stage_depths, safety_list, uncut):
                         history.pop()
                     wheels = profiles[-1]
                     stage -= 1
@@ -825,8 +827,10 @@ class MileagePrediction:
             if retake is not None:
                 n_pass = half
             elif passes and self.rate_change_max is not None:  # grow at most twice the last stage's passes
-                n_pass = min(n_pass, STAGE_GROWTH_MAX * passes[-1])
+                # (as planned: a stage cut to end on a distance does not shrink the run carried on from it)
+                n_pass = min(n_pass, STAGE_GROWTH_MAX * uncut[-1])
             retake = None
+            uncut.append(n_pass)
             if self.distance_max is not None:  # the last stage ends on the distance asked for
                 n_pass = min(n_pass, (self.distance_max - stage_distance[-1]) / self.line.length)
             updates = [remove(wheels[k], bins, per_wheel[k] * n_pass, radius[k], self.smoothing_length)
@@ -847,7 +851,7 @@ class MileagePrediction:
             stage += 1
             if folder:
                 self._checkpoint(folder, fingerprint, stage_distance, profiles, wear_list, passes, measures, timing,
-                                 mass_errors, stage_depths, safety_list)
+                                 mass_errors, stage_depths, safety_list, uncut)
             crossing = self._crossing(stage_distance, measures)
             if self.progress:
                 self.progress(stage, self._fraction_of_limit(measures[0], new_measures), crossing)
@@ -919,7 +923,7 @@ class MileagePrediction:
         return best
 
     def _checkpoint(self, folder: Path, fingerprint, distance, profiles, wear, passes, measures, timing, errors,
-                    depths, safety):
+                    depths, safety, uncut):
         folder.mkdir(parents=True, exist_ok=True)
         stage = len(profiles) - 1
         np.savez_compressed(folder / f"checkpoint_stage_{stage:03d}.npz",
@@ -927,7 +931,8 @@ class MileagePrediction:
                             wear=wear[-1])
         state = {"fingerprint": fingerprint, "stages": stage, "distance": list(map(float, distance)),
                  "passes": list(map(float, passes)), "timing": timing, "mass_errors": list(map(float, errors)),
-                 "measures": measures, "stage_depths": list(map(float, depths)), "safety": safety}
+                 "measures": measures, "stage_depths": list(map(float, depths)), "safety": safety,
+                 "passes_before_cut": list(map(float, uncut))}
         tmp = folder / "checkpoint.json.tmp"
         tmp.write_text(json.dumps(state), encoding="utf-8")
         tmp.replace(folder / "checkpoint.json")  # atomic: a kill never leaves a half-written checkpoint
@@ -957,5 +962,7 @@ class MileagePrediction:
         depths = state.get("stage_depths", [self.wear_step] * state["stages"])
         # a checkpoint without the passes' running safety (before 2026-12-24) has None for its stages
         safety = state.get("safety", [None] * state["stages"])
+        # a checkpoint without them (before 2026-12-25, session 22) grows from the passes as they were cut
+        uncut = state.get("passes_before_cut", state["passes"])
         return (state["distance"], profiles, wear, state["passes"], state["measures"], state["timing"],
-                state["mass_errors"], depths, safety)
+                state["mass_errors"], depths, safety, uncut)

@@ -254,3 +254,68 @@ def test_running_safety_constraints_decide_feasibility_and_are_reported(small_ca
         check_constraints({"max_Y_over_q": 0.8})
     with pytest.raises(ConfigError, match="must be a number > 0"):
         check_constraints({"max_wheel_unloading": -0.1})
+
+
+def test_irregularity_seeds_make_the_objective_the_geometric_mean_of_the_realisations(small_case, tmp_path):
+    """`[optimize] irregularity_seeds`: every design runs on each realisation, each an evaluation of its own
+    (the same as a study of that seed alone computes), and its mileage is their geometric mean, so that
+    the method's ln(mileage) is the mean of theirs. The realisations differ, so a study that ignored the
+    seeds would fail the first assertion."""
+    from railwear.optimize.study import evaluate_design, evaluation_task
+
+    case = Case.load(small_case, ["optimize.irregularity_seeds=[1, 2]", "optimize.max_evaluations=3"])
+    result = StiffnessOptimization(case, executor=SerialExecutor(), folder=tmp_path / "study", map_points=0).run()
+    own = [evaluate_design(evaluation_task(Case.load(small_case, [f"irregularity.seed={seed}"]), {}))
+           for seed in (1, 2)]
+    m1, m2 = own[0]["mileage_km"], own[1]["mileage_km"]
+    assert abs(m1 - m2) > 1e-3 * m1  # two realisations, two mileages
+    start = result.start
+    assert [s["mileage_km"] for s in start["seeds"]] == [m1, m2]
+    assert start["mileage_km"] == pytest.approx(np.sqrt(m1 * m2), rel=1e-12)
+    lowest = min((m1, 1), (m2, 2))[1]
+    assert start["shown_seed"] == lowest and start["limit_reached"] == own[lowest - 1]["limit_reached"]
+    summary = result.summary()
+    assert summary["irregularity_seeds"] == [1, 2]
+    assert set(summary["start"]["mileage_per_seed_km"]) == {"1", "2"}
+    header = [line for line in (tmp_path / "study" / "history.csv").read_text().splitlines()
+              if not line.startswith("#")][0]
+    assert "mileage on irregularity seed 2 [km]" in header
+    # a study of seed 2 alone in the same cache finds its start computed
+    alone = StiffnessOptimization(Case.load(small_case, ["irregularity.seed=2", "optimize.max_evaluations=1"]),
+                                  executor=SerialExecutor(), cache=tmp_path / "study" / "evaluations",
+                                  map_points=0).run()
+    assert alone.start["cached"] and alone.start["mileage_km"] == m2
+
+
+def test_a_design_infeasible_on_one_seed_is_infeasible():
+    """`combine_seeds`: feasible only on every realisation, the reason naming the seed; the running-safety
+    maxima the largest over the seeds; the limit that of the lowest mileage."""
+    from railwear.optimize.study import combine_seeds
+
+    def record(key, mileage, feasible, yq, limit):
+        return {"key": key, "mileage_km": mileage, "feasible": feasible, "reason": "" if feasible else "qR",
+                "running_safety": {"max_Y_over_Q": yq}, "limit_reached": limit, "critical_speed_kmh": 120.0,
+                "stable": True, "wall_time_s": 1.0}
+
+    both = combine_seeds([record("a", 400.0, True, 0.5, "radial wear"), record("b", 100.0, True, 0.7, "qR")],
+                         [3, 4], {"x": 1.0})
+    assert both["feasible"] and both["mileage_km"] == pytest.approx(200.0)
+    assert both["running_safety"]["max_Y_over_Q"] == 0.7 and both["limit_reached"] == "qR"
+    assert both["shown_seed"] == 4 and both["wall_time_s"] == 2.0
+    one = combine_seeds([record("a", 400.0, True, 0.5, "radial wear"), record("b", None, False, 0.9, None)],
+                        [3, 4], {"x": 1.0})
+    assert not one["feasible"] and one["mileage_km"] is None and one["reason"] == "seed 4: qR"
+
+
+@pytest.mark.parametrize("override, message", [
+    ("optimize.irregularity_seeds=[1, 1]", "names a seed twice"),
+    ("optimize.irregularity_seeds=[]", "must be a list of 1 to 20 integer seeds"),
+    ('optimize.irregularity_seeds=["1"]', "must be a list of 1 to 20 integer seeds"),
+    ('irregularity.alignment="none"', "every \\[irregularity\\] spectrum is none"),
+])
+def test_bad_irregularity_seeds_give_one_clear_error(small_case, override, message):
+    overrides = [override] if override.startswith("optimize") else [
+        override, 'irregularity.gauge="none"', 'irregularity.vertical="none"', 'irregularity.cross_level="none"',
+        "optimize.irregularity_seeds=[1, 2]"]
+    with pytest.raises(ConfigError, match=message):
+        StiffnessOptimization(Case.load(small_case, overrides), executor=SerialExecutor(), map_points=0).run()

@@ -116,6 +116,44 @@ def test_the_optimum_of_one_seed_is_as_good_as_the_others_under_it():
         assert loss <= noise
 
 
+def test_the_optimum_over_two_seeds_is_as_good_as_that_over_two_others_under_them():
+    """`[optimize] irregularity_seeds`: the study over seeds 1 and 2 and the study over seeds 3 and 4, each
+    design's objective the mean of ln(mileage) over its two realisations. Each study's optimum,
+    evaluated over the other pair, must come within the noise level of that pair's own optimum, and s_x
+    must stay within a map step, as the single-seed check above asks. Its failure there (seed 2's optimum
+    losing 16 % under seed 1) is what the mean over realisations is for: a recommendation that holds on
+    track it was not computed on. Each realisation is a 30 km synthetic line of ORE B176 low
+    irregularities; four of them are 120 km of track."""
+    noise = None
+    optima, cases, results = [], [], []
+    for seeds in ([1, 2], [3, 4]):
+        case = Case.load("default", [f"optimize.irregularity_seeds={seeds}"])
+        noise = math.log1p(case.settings["optimize"]["noise_level"])
+        result = StiffnessOptimization(case, map_points=0).run()
+        cases.append(case)
+        results.append(result)
+        optima.append({v.path: result.optimum["values"][v.path] for v in case.design_variables()})
+        print(f"seeds {seeds}: optimum {list(optima[-1].values())} kN/mm, {result.optimum['mileage_km']:.0f} km "
+              f"({result.summary()['optimum']['mileage_per_seed_km']}), gain {result.gain:.2f}, "
+              f"{result.summary()['evaluations']} evaluations")
+    grid_step = (10.0 - 1.0) / (4 - 1)
+    s_x = "vehicle.primary_longitudinal_stiffness_kN_per_mm"
+    assert abs(optima[0][s_x] - optima[1][s_x]) < grid_step
+    for own, other_optimum, other_case, seeds in ((results[1], optima[0], cases[1], [3, 4]),
+                                                  (results[0], optima[1], cases[0], [1, 2])):
+        with LocalExecutor() as executor:
+            crossed = executor.map(evaluate_design, [evaluation_task(other_case, {**other_optimum,
+                                                                                "irregularity.seed": seed})
+                                                     for seed in seeds])
+        assert all(r["feasible"] for r in crossed), [r["reason"] for r in crossed]
+        other = math.exp(sum(math.log(r["mileage_km"]) for r in crossed) / len(crossed))
+        loss = math.log(own.optimum["mileage_km"]) - math.log(other)
+        print(f"seeds {seeds}: their optimum {own.optimum['mileage_km']:.0f} km, the other pair's optimum "
+              f"{other:.0f} km ({[round(r['mileage_km']) for r in crossed]}), ln ratio {loss:.3f} "
+              f"(noise level {noise:.3f})")
+        assert loss <= noise
+
+
 def test_condensed_line_gives_the_mileage_of_the_whole_line():
     """Straights and curves cut to 200 m and weighted by length stand for the 30 km line: same wear step
     (0.5 mm), same tables, mileage within 5 % (the size of the wear-step and bin convergence errors,

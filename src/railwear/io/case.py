@@ -246,6 +246,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                 "method of gradients from its best feasible design; false: from the start design, "
                                 "the map after it", reference="Kelley, Implicit Filtering, SIAM 2011: a noisy "
                                 "objective sampled coarsely before fine differences"),
+        "irregularity_seeds": Field(list, "-", None, "seeds of the irregularity realisations every design is "
+                                    "evaluated on, e.g. [1, 2]: the objective is the geometric mean of their "
+                                    "mileages, the design infeasible if one realisation is; none: the "
+                                    "[irregularity] seed alone",
+                                    reference="sample-average approximation with common random numbers: "
+                                              "Shapiro, Dentcheva, Ruszczynski, Lectures on Stochastic "
+                                              "Programming, SIAM 2009, ch. 5"),
         "wear_step_mm": Field(float, "mm", 1.0, "wear step of the evaluations (the mileage command: [wear])",
                               0.01, 5.0),
         "section_length_max_m": Field(float, "m", 200.0, "evaluations simulate at most this length of each "

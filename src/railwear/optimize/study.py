@@ -14,6 +14,12 @@ One evaluation of a design (`evaluate_design`, run in a worker):
    grid of [optimize] (cheaper than the mileage command's; docs/optimize.md compares them).
    The irregularity realisation is the case's, the same for every design (common random numbers), and
    the mileage is interpolated at the limit crossing, so that the objective is smooth in the design.
+   With ``[optimize] irregularity_seeds`` a design is evaluated on each of those realisations, each an
+   evaluation of its own, and its objective is the mean of their ln(mileage) (`combine_seeds`): the
+   sample-average approximation of the expected ln(mileage), with the same realisations for every
+   design (Shapiro, Dentcheva & Ruszczynski, Lectures on Stochastic Programming, SIAM 2009, ch. 5).
+   An optimum of one realisation need not hold on another: on the default case seed 2's optimum lost
+   16 % of the mileage under seed 1 (docs/optimize.md).
 
 The objective of the method of gradients (railwear.optimize.gradient) is ln(mileage): its gradient is the
 relative change of mileage, the same scale at 40 000 km and at 700 000 km. Every evaluation is stored in
@@ -126,6 +132,75 @@ def constraint_report(record: dict, constraints: dict) -> list:
     return rows
 
 
+# --------------------------------------------------------------------------- irregularity seeds
+
+#: Most irregularity realisations a design may be evaluated on (each costs one mileage prediction).
+MAX_IRREGULARITY_SEEDS = 20
+
+
+def check_irregularity_seeds(seeds, irregularity: dict) -> list[int] | None:
+    """``[optimize] irregularity_seeds`` checked against the case's ``[irregularity]`` settings: None, or a
+    list of 1 to `MAX_IRREGULARITY_SEEDS` distinct integers 0 .. 2**31 for an irregularity that is
+    synthesised from a seed (not measured, not ideal track). ConfigError naming the key otherwise."""
+    if seeds is None:
+        return None
+    key = "optimize.irregularity_seeds"
+    if (not isinstance(seeds, list) or not 1 <= len(seeds) <= MAX_IRREGULARITY_SEEDS
+            or any(isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2**31 for v in seeds)):
+        raise ConfigError(f"{key}={seeds!r} must be a list of 1 to {MAX_IRREGULARITY_SEEDS} integer seeds "
+                          f"0..{2**31}, e.g. [1, 2]")
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"{key}={seeds!r} names a seed twice: give each realisation once")
+    if irregularity.get("file"):
+        raise ConfigError(f"{key}={seeds!r} needs synthesised irregularities, but irregularity.file = "
+                          f"{irregularity['file']!r} is a measurement: leave out irregularity_seeds")
+    if all(irregularity.get(k) == "none" for k in ("alignment", "gauge", "vertical", "cross_level")):
+        raise ConfigError(f"{key}={seeds!r} needs synthesised irregularities, but every [irregularity] "
+                          "spectrum is none (ideal track): leave out irregularity_seeds")
+    return [int(v) for v in seeds]
+
+
+def combine_seeds(records: list[dict], seeds: list[int], values: dict) -> dict:
+    """One design's record from its records on each irregularity seed (`evaluate_design`, in the order
+    of ``seeds``).
+
+    The mileage [km] is the geometric mean of the seeds' mileages, so that ln(mileage), the method's
+    objective, is their mean; the design is feasible only if it is on every seed. The stability is
+    the same on every seed (the linearised vehicle on ideal straight track). The running-safety maxima
+    are the largest over the seeds. The limit, the wheel and the stage curves (Fig. 7) are those of the
+    seed with the lowest mileage, named in ``shown_seed``; ``seeds`` lists every seed's own result."""
+    first = records[0]
+    mileages = [r.get("mileage_km") for r in records]
+    feasible = all(r["feasible"] for r in records)
+    complete = all(m is not None and m > 0 for m in mileages)
+    shown = min(range(len(records)), key=lambda k: (mileages[k] is not None, mileages[k] or 0.0))
+    safety = {}
+    for name in CONSTRAINT_QUANTITIES:
+        found = [(r.get("running_safety") or {}).get(name) for r in records]
+        found = [v for v in found if v is not None]
+        safety[name] = max(found) if found else None
+    record = {key: first.get(key) for key in ("host", "pid", "workers", "critical_speed_kmh",
+                                              "required_critical_speed_kmh", "line_speed_max_kmh",
+                                              "least_damping_ratio", "stable", "constraints")}
+    record.update({
+        "key": "seeds-" + "-".join(r["key"] for r in records), "values": dict(values),
+        "mileage_km": math.exp(sum(math.log(m) for m in mileages) / len(mileages)) if complete else None,
+        "feasible": feasible,
+        "reason": "; ".join(f"seed {seed}: {r.get('reason', '')}" for seed, r in zip(seeds, records)
+                            if not r["feasible"]),
+        "running_safety": safety, "shown_seed": seeds[shown],
+        "seeds": [{"seed": seed, "key": r["key"], "mileage_km": r.get("mileage_km"),
+                   "limit_reached": r.get("limit_reached"), "wheel_reaching_limit": r.get("wheel_reaching_limit"),
+                   "feasible": r["feasible"], "reason": r.get("reason", "")} for seed, r in zip(seeds, records)],
+        "wall_time_s": round(sum(r.get("wall_time_s") or 0.0 for r in records), 2),
+    })
+    for key in ("limit_reached", "wheel_reaching_limit", "stages", "stage_distance_km", "radial_tread_wear_mm",
+                "radial_tread_wear_limit_mm"):
+        if key in records[shown]:
+            record[key] = records[shown][key]
+    return record
+
+
 # --------------------------------------------------------------------------- one evaluation (worker side)
 
 def evaluate_design(task: dict) -> dict:
@@ -232,6 +307,7 @@ class OptimizationResult(Result):
     computed: int = 0            # evaluations computed in this run (the rest came from the cache)
     gradients: list = field(default_factory=list)
     path_from_map: bool = False  # the path started at the map's best design ([optimize] start_from_map)
+    seeds: list | None = None    # [optimize] irregularity_seeds: the realisations every design ran on
     files: list = field(default_factory=list)   # what `save` wrote into the study's folder
 
     @property
@@ -249,6 +325,10 @@ class OptimizationResult(Result):
                       "least_damping_ratio": record["least_damping_ratio"],
                       **{name: (record.get("running_safety") or {}).get(name) for name in CONSTRAINT_QUANTITIES},
                       "constraints": constraint_report(record, record.get("constraints") or {})})
+        if record.get("seeds"):  # one mileage per realisation; the limit and wheel above are the lowest's
+            point["mileage_per_seed_km"] = {str(s["seed"]): None if s["mileage_km"] is None else round(s["mileage_km"], 1)
+                                            for s in record["seeds"]}
+            point["limit_of_seed"] = record["shown_seed"]
         return point
 
     def summary(self) -> dict:
@@ -267,10 +347,13 @@ class OptimizationResult(Result):
             "path": [{v.short_name: _rounded(p[i]) for i, v in enumerate(self.variables)} for p in self.path],
             "variables": [{"path": v.path, "unit": v.unit, "lower": v.lower, "upper": v.upper, "start": v.start}
                           for v in self.variables],
+            "irregularity_seeds": self.seeds,
             "executor": self.executor,
             "wall_time_s": round(self.wall_time, 1),
             "note": "stability_margin = critical speed / line's maximum speed; mileage with the optimisation's "
-                    "fidelity ([optimize] wear_step_mm, section_length_max_m, table steps)",
+                    "fidelity ([optimize] wear_step_mm, section_length_max_m, table steps)"
+                    + ("; mileage_km the geometric mean over irregularity_seeds (mileage_per_seed_km), limit and "
+                       "wheel those of the seed limit_of_seed, the lowest" if self.seeds else ""),
         }
 
     def _design_columns(self, records) -> list[Column]:
@@ -289,7 +372,9 @@ class OptimizationResult(Result):
                Column("critical speed", "km/h", [r["critical_speed_kmh"] for r in e]),
                Column("least damping ratio", "-", [r["least_damping_ratio"] for r in e]),
                Column("feasible", "-", [r["feasible"] for r in e]), Column("cached", "-", [r["cached"] for r in e]),
-               Column("wall time", "s", [r["wall_time_s"] for r in e])])]
+               Column("wall time", "s", [r["wall_time_s"] for r in e])]
+            + [Column(f"mileage on irregularity seed {seed}", "km", [r["seeds"][k]["mileage_km"] for r in e])
+               for k, seed in enumerate(self.seeds or [])])]
         if self.grid_records:
             g = self.grid_records
             tables.append(Table(
@@ -343,6 +428,7 @@ class StiffnessOptimization:
         variables = case.design_variables()
         o = case.settings["optimize"]
         check_constraints(o.get("constraints"))  # a bad bound fails here, not in every worker
+        seeds = check_irregularity_seeds(o.get("irregularity_seeds"), case.settings["irregularity"])
         map_points = o["map_points"] if self.map_points is None else int(self.map_points)
         cache_folder = self.cache or (Path(self.folder) / "evaluations" if self.folder else None)
         cache = EvaluationCache(cache_folder) if cache_folder else None
@@ -351,21 +437,26 @@ class StiffnessOptimization:
         start_time = time.perf_counter()
         evaluations: list[dict] = []
         known: dict[str, dict] = {}
-        expected = o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)
+        expected = (o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)) * len(seeds or [None])
         counter = {"computed": 0}
 
         def evaluate_batch(xs, purposes, iteration):  # iteration: one for the batch, or one per design
-            keys, tasks = [], {}  # tasks by key: a design twice in one batch (trials clipped to one bound point) runs once
+            tasks = {}  # by key: a design twice in one batch (trials clipped to one bound point) runs once
+            designs = []  # per design: its values and the keys of its evaluations (one per irregularity seed)
             for x in xs:
                 values = {v.path: _rounded(x[j]) for j, v in enumerate(variables)}
-                task = evaluation_task(case, values)
-                key = task["key"]
-                keys.append(key)
-                if key not in known and cache and (hit := cache.get(key)) is not None:
-                    known[key] = hit
-                if key not in known and key not in tasks:
-                    tasks[key] = task
-            ready = len(xs) - len(tasks)
+                design_keys = []
+                for seed in seeds or [None]:
+                    task = evaluation_task(case, values if seed is None else {**values, "irregularity.seed": seed})
+                    task["values"] = values  # the design, not the realisation it runs on
+                    key = task["key"]
+                    design_keys.append(key)
+                    if key not in known and cache and (hit := cache.get(key)) is not None:
+                        known[key] = hit
+                    if key not in known and key not in tasks:
+                        tasks[key] = task
+                designs.append((values, design_keys))
+            ready = len(xs) * len(seeds or [None]) - len(tasks)
             if len(tasks) == 1 and getattr(executor, "runs_lone_item_here", False):
                 # a lone evaluation (the start, a widened difference) runs in this process while the
                 # executor's workers idle: its mileage prediction takes them for its chunks and tables
@@ -379,14 +470,19 @@ class StiffnessOptimization:
                 known[record["key"]] = record
                 ready += 1
                 if self.progress:
-                    self.progress(len(evaluations) + ready, expected, _describe(variables, record))
+                    self.progress(len(evaluations) * len(seeds or [None]) + ready, expected,
+                                  _describe(variables, record))
 
             if tasks:
                 executor.map(evaluate_design, list(tasks.values()), on_result=finished)
             out = []
             iterations = iteration if isinstance(iteration, list) else [iteration] * len(xs)
-            for key, purpose, it in zip(keys, purposes, iterations):
-                record = dict(known[key], cached=key not in tasks)
+            for (values, design_keys), purpose, it in zip(designs, purposes, iterations):
+                cached = not any(key in tasks for key in design_keys)
+                if seeds:
+                    record = dict(combine_seeds([known[key] for key in design_keys], seeds, values), cached=cached)
+                else:
+                    record = dict(known[design_keys[0]], cached=cached)
                 evaluations.append(dict(record, purpose=purpose, iteration=it))
                 value = math.log(record["mileage_km"]) if record.get("mileage_km") else None
                 out.append((value, record["feasible"], {"record": record, "reason": record.get("reason", "")}))
@@ -437,7 +533,7 @@ class StiffnessOptimization:
                                     ascent.reason, ascent.iterations, grid, grid_records,
                                     time.perf_counter() - start_time, getattr(executor, "name", type(executor).__name__),
                                     computed=counter["computed"], gradients=[g.tolist() for g in ascent.gradients],
-                                    path_from_map=from_map)
+                                    path_from_map=from_map, seeds=seeds)
         if self.folder:
             result.files = result.save(self.folder)
         return result

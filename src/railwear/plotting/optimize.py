@@ -93,12 +93,20 @@ def plot_start_and_optimum(result) -> Figure:
         wear = np.max(np.asarray(record["radial_tread_wear_mm"]), axis=1)
         limit = record["radial_tread_wear_limit_mm"]
         design = ", ".join(f"{record['values'][v.path]:.3g}" for v in result.variables)
+        # with irregularity seeds: the stages of the lowest seed, the mileage the mean over the seeds
+        shown = ""
+        if record.get("seeds"):
+            own = next(s["mileage_km"] for s in record["seeds"] if s["seed"] == record["shown_seed"])
+            shown = f" (stages of seed {record['shown_seed']}: {own:.0f} km)"
         ax.plot(wear - limit, record["stage_distance_km"], style, ms=3, lw=1.0,
-                label=f"{name} ({design} {result.variables[0].unit}): {record['mileage_km']:.0f} km")
+                label=f"{name} ({design} {result.variables[0].unit}): {record['mileage_km']:.0f} km{shown}")
     ax.axvline(0.0, color="k", lw=0.6)
     ax.set_xlabel("largest radial wear at the measuring circle minus its limit [mm]")
     ax.set_ylabel("distance run [km]")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
-    ax.set_title(f"mileage of the start and the optimum: gain {result.gain:.2f} (seed Fig. 7)", fontsize=9)
+    seeds = getattr(result, "seeds", None)
+    ax.set_title(f"mileage of the start and the optimum: gain {result.gain:.2f} (seed Fig. 7)"
+                 + (f"\nmileage: geometric mean over irregularity seeds {', '.join(map(str, seeds))}; stages: the "
+                    "lowest seed's" if seeds else ""), fontsize=9)
     return fig

@@ -123,7 +123,14 @@ def test_the_optimum_over_two_seeds_is_as_good_as_that_over_two_others_under_the
     must stay within a map step, as the single-seed check above asks. Its failure there (seed 2's optimum
     losing 16 % under seed 1) is what the mean over realisations is for: a recommendation that holds on
     track it was not computed on. Each realisation is a 30 km synthetic line of ORE B176 low
-    irregularities; four of them are 120 km of track."""
+    irregularities; four of them are 120 km of track.
+
+    Measured (2026-12-25, session 22, 90 min with other jobs alongside): seeds 1, 2: (1.0, 6.33) kN/mm,
+    867 099 km (804 258 and 934 850), gain 30.04, 16 evaluations; seeds 3, 4: (1.0, 3.77) kN/mm, 925 386
+    km (884 942 and 967 678), gain 30.03, 18 evaluations. The first pair's optimum over seeds 3 and 4:
+    450 106 and 948 797 km, a geometric mean of 653 498 km, 29 % below the second pair's own (ln ratio
+    0.348 against 0.068). It fails: on seed 3 that design flanges to qR. Two realisations do not make
+    the recommendation hold on a third; the other direction was not reached."""
     noise = None
     optima, cases, results = [], [], []
     for seeds in ([1, 2], [3, 4]):

@@ -437,7 +437,8 @@ class StiffnessOptimization:
         start_time = time.perf_counter()
         evaluations: list[dict] = []
         known: dict[str, dict] = {}
-        expected = (o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)) * len(seeds or [None])
+        realisations = seeds or [None]  # None: the case's own [irregularity] seed
+        expected = (o["max_evaluations"] + (map_points ** min(len(variables), 2) if map_points else 0)) * len(realisations)
         counter = {"computed": 0}
 
         def evaluate_batch(xs, purposes, iteration):  # iteration: one for the batch, or one per design
@@ -446,7 +447,7 @@ class StiffnessOptimization:
             for x in xs:
                 values = {v.path: _rounded(x[j]) for j, v in enumerate(variables)}
                 design_keys = []
-                for seed in seeds or [None]:
+                for seed in realisations:
                     task = evaluation_task(case, values if seed is None else {**values, "irregularity.seed": seed})
                     task["values"] = values  # the design, not the realisation it runs on
                     key = task["key"]
@@ -456,7 +457,7 @@ class StiffnessOptimization:
                     if key not in known and key not in tasks:
                         tasks[key] = task
                 designs.append((values, design_keys))
-            ready = len(xs) * len(seeds or [None]) - len(tasks)
+            ready = len(xs) * len(realisations) - len(tasks)
             if len(tasks) == 1 and getattr(executor, "runs_lone_item_here", False):
                 # a lone evaluation (the start, a widened difference) runs in this process while the
                 # executor's workers idle: its mileage prediction takes them for its chunks and tables
@@ -470,7 +471,7 @@ class StiffnessOptimization:
                 known[record["key"]] = record
                 ready += 1
                 if self.progress:
-                    self.progress(len(evaluations) * len(seeds or [None]) + ready, expected,
+                    self.progress(len(evaluations) * len(realisations) + ready, expected,
                                   _describe(variables, record))
 
             if tasks:
